@@ -1,0 +1,71 @@
+"""Command line: a thin layer over the Python API.
+
+``verify design|build|simulate ...`` are subcommands; ``verify PATH...`` (requirement files
+or folders) is the main job. Every user error becomes one line on stderr and exit code 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+from .errors import InputError, ToolError
+
+#: subcommand name -> module in verifier.commands exposing add_arguments(parser) and run(args)
+SUBCOMMANDS = {
+    "design": "Print the LTI model analysis and the LQR / Kalman / discrete LQG design.",
+    "build": "Generate and compile the FMUs and the SSP of the closed loop.",
+    "simulate": "Run a scenario on the FMUs and log every signal to MCAP.",
+}
+MAIN_JOB = "check"  # verify PATH... runs verifier.commands.check
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # argparse exits 2 already; keep its one-line style
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def _module(name: str):
+    return importlib.import_module(f"verifier.commands.{name}")
+
+
+def build_parser(command: str) -> argparse.ArgumentParser:
+    if command in SUBCOMMANDS:
+        parser = _Parser(prog=f"verify {command}", description=SUBCOMMANDS[command])
+        _module(command).add_arguments(parser)
+    else:
+        parser = _Parser(prog="verify", description=(
+            "Verify requirement files (YAML) against the FMU closed loop. "
+            f"Subcommands: {', '.join(SUBCOMMANDS)}."))
+        _module(MAIN_JOB).add_arguments(parser)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if not argv or argv[0] in ("-h", "--help") and len(argv) == 1:
+        print(build_parser("").format_help())
+        print("subcommands:")
+        for name, text in SUBCOMMANDS.items():
+            print(f"  {name:10s} {text}")
+        return 0 if argv else 2
+    command = argv[0] if argv[0] in SUBCOMMANDS else ""
+    parser = build_parser(command)
+    args = parser.parse_args(argv[1:] if command else argv)
+    module = _module(command or MAIN_JOB)
+    try:
+        return int(module.run(args) or 0)
+    except InputError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except ToolError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

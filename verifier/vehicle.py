@@ -1,0 +1,188 @@
+"""Vehicle parameters (Table I and section IV of the paper) loaded from a YAML file with units.
+
+The file is strict: every key must be known, every number must carry a unit of the right
+dimension, and physical bounds are checked. Errors name ``file:line`` and the dotted key.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields, replace
+from importlib import resources
+from pathlib import Path
+
+from .errors import InputError
+from .units import UnitParseError, parse_quantity
+from .yamlfile import Node, load_yaml, load_yaml_text
+
+DEFAULT_VEHICLE = "vehicle.yaml"
+
+
+@dataclass(frozen=True)
+class Vehicle:
+    """All vehicle parameters in SI units (m, kg, s, rad, N)."""
+
+    m_b: float          #: chassis mass [kg]
+    I_b: float          #: chassis inertia about the wheel axis [kg m^2]
+    l: float            #: axle to chassis centre of mass [m]
+    ground_angle: float  #: tilt at which the chassis hits the ground [rad]
+    r_w: float          #: wheel radius [m]
+    m_w: float          #: mass of one wheel [kg]
+    I_w: float          #: inertia of one wheel [kg m^2]
+    b_w: float          #: wheel-ground damping per wheel [N m s/rad]
+    g: float            #: gravity [m/s^2]
+    n_motors: int       #: number of driven wheels / motors
+    gear_ratio: float   #: motor revolutions per wheel revolution
+    tau_m: float        #: torque modulator time constant [s]
+    torque_max_motor: float  #: maximum torque of one motor after the gearbox [N m]
+    wheel_speed_max: float   #: wheel speed limit [rad/s]
+    encoder_pulses: int     #: encoder pulses per motor revolution
+    encoder_edges: int      #: counted edges per pulse
+    imu_distance: float     #: IMU distance from the axle along the chassis axis [m]
+    gyro_full_scale: float  #: [rad/s]
+    gyro_sensitivity: float  #: [LSB per rad/s]
+    gyro_noise_density: float  #: [rad/s/sqrt(Hz)]
+    gyro_natural_frequency: float  #: mechanical mode [Hz]
+    gyro_damping: float     #: [-]
+    gyro_bias: float        #: [rad/s]
+    accel_full_scale: float  #: [m/s^2]
+    accel_sensitivity: float  #: [LSB per m/s^2]
+    accel_noise_density: float  #: [m/s^2/sqrt(Hz)]
+    accel_sample_rate: float  #: [Hz]
+    accel_bias: float       #: [m/s^2]
+    source: str = "<builtin>"  #: file the values came from
+
+    # Derived quantities of eq 14 -------------------------------------------------------
+    @property
+    def m_eq(self) -> float:
+        """m_eq = m_b + 2 m_w + 2 I_w / r_w^2 (eq 14), for two wheels."""
+        return self.m_b + self.n_motors * (self.m_w + self.I_w / self.r_w ** 2)
+
+    @property
+    def I_eq(self) -> float:
+        """I_eq = I_b + m_b l^2 (eq 14)."""
+        return self.I_b + self.m_b * self.l ** 2
+
+    @property
+    def torque_max(self) -> float:
+        """Total wheel torque limit T_w,max = n_motors x per-motor limit [N m]."""
+        return self.n_motors * self.torque_max_motor
+
+    @property
+    def encoder_resolution(self) -> float:
+        """Delta of eq 30: motor-shaft angle per count [rad]."""
+        return 2 * math.pi / (self.encoder_pulses * self.encoder_edges)
+
+    def with_values(self, **changes) -> "Vehicle":
+        return replace(self, **changes)
+
+
+# key in file -> (field, unit, lower bound or None, strictly positive?)
+_SCHEMA: dict[str, dict[str, tuple[str, str, str]]] = {
+    "chassis": {
+        "mass": ("m_b", "kg", ">0"),
+        "inertia": ("I_b", "kg*m^2", ">0"),
+        "com_distance": ("l", "m", ">0"),
+        "ground_angle": ("ground_angle", "rad", ">0"),
+    },
+    "wheel": {
+        "radius": ("r_w", "m", ">0"),
+        "mass": ("m_w", "kg", ">=0"),
+        "inertia": ("I_w", "kg*m^2", ">=0"),
+        "ground_damping": ("b_w", "N*m*s/rad", ">=0"),
+    },
+    "environment": {"gravity": ("g", "m/s^2", ">0")},
+    "actuator": {
+        "motors": ("n_motors", "int", ">0"),
+        "gear_ratio": ("gear_ratio", "", ">0"),
+        "time_constant": ("tau_m", "s", ">=0"),
+        "max_torque_per_motor": ("torque_max_motor", "N*m", ">0"),
+        "max_wheel_speed": ("wheel_speed_max", "rad/s", ">0"),
+    },
+    "encoder": {
+        "pulses_per_rev": ("encoder_pulses", "int", ">0"),
+        "edges_per_pulse": ("encoder_edges", "int", ">0"),
+    },
+    "imu": {"distance_from_axle": ("imu_distance", "m", "any")},
+    "gyro": {
+        "full_scale": ("gyro_full_scale", "rad/s", ">0"),
+        "sensitivity": ("gyro_sensitivity", "s/rad", ">0"),
+        "noise_density": ("gyro_noise_density", "rad/s/Hz^0.5", ">=0"),
+        "natural_frequency": ("gyro_natural_frequency", "Hz", ">0"),
+        "damping_ratio": ("gyro_damping", "", ">0"),
+        "bias": ("gyro_bias", "rad/s", "any"),
+    },
+    "accelerometer": {
+        "full_scale": ("accel_full_scale", "m/s^2", ">0"),
+        "sensitivity": ("accel_sensitivity", "s^2/m", ">0"),
+        "noise_density": ("accel_noise_density", "m/s^2/Hz^0.5", ">=0"),
+        "sample_rate": ("accel_sample_rate", "Hz", ">0"),
+        "bias": ("accel_bias", "m/s^2", "any"),
+    },
+}
+
+
+def _close(name: str, options) -> str:
+    import difflib
+    best = difflib.get_close_matches(name, list(options), n=1)
+    return f" (did you mean '{best[0]}'?)" if best else ""
+
+
+def vehicle_from_node(node: Node) -> Vehicle:
+    """Build a :class:`Vehicle` from a loaded YAML document, checking every key."""
+    doc = node.value
+    if not isinstance(doc, dict):
+        raise node.error("", "a vehicle file is a mapping of sections "
+                             f"({', '.join(_SCHEMA)})")
+    values: dict[str, float] = {}
+    for section, entries in doc.items():
+        if section not in _SCHEMA:
+            raise node.error(section, f"unknown section '{section}'{_close(section, _SCHEMA)}")
+        if not isinstance(entries, dict):
+            raise node.error(section, "expected a mapping of parameters")
+        for key, raw in entries.items():
+            path = f"{section}.{key}"
+            spec = _SCHEMA[section].get(key)
+            if spec is None:
+                raise node.error(path, f"unknown key '{key}'{_close(key, _SCHEMA[section])}")
+            fname, unit, bound = spec
+            values[fname] = _convert(node, path, raw, unit, bound)
+    missing = [f"{s}.{k}" for s, ent in _SCHEMA.items() for k, (f, _, _) in ent.items()
+               if f not in values]
+    if missing:
+        raise node.error("", f"missing key(s): {', '.join(missing)}")
+    return Vehicle(**values, source=node.file)
+
+
+def _convert(node: Node, path: str, raw, unit: str, bound: str):
+    if unit == "int":
+        if isinstance(raw, bool) or not isinstance(raw, int):
+            raise node.error(path, f"expected an integer count, got {raw!r}")
+        value = raw
+    else:
+        try:
+            value = parse_quantity(raw, unit or "dimensionless")
+        except UnitParseError as exc:
+            raise node.error(path, str(exc)) from None
+    if bound == ">0" and not value > 0:
+        raise node.error(path, f"must be positive, got {raw!r}")
+    if bound == ">=0" and not value >= 0:
+        raise node.error(path, f"must not be negative, got {raw!r}")
+    if not math.isfinite(value):
+        raise node.error(path, f"must be finite, got {raw!r}")
+    return value
+
+
+def load_vehicle(path: str | Path | None = None) -> Vehicle:
+    """Load a vehicle file; ``None`` loads the nominal vehicle shipped with the package."""
+    if path is None:
+        text = resources.files("verifier").joinpath("data", DEFAULT_VEHICLE).read_text("utf-8")
+        return vehicle_from_node(load_yaml_text(text, f"<builtin {DEFAULT_VEHICLE}>"))
+    return vehicle_from_node(load_yaml(path))
+
+
+def vehicle_parameter_names() -> list[str]:
+    return [f.name for f in fields(Vehicle) if f.name != "source"]
+
+
+__all__ = ["Vehicle", "load_vehicle", "vehicle_from_node", "InputError"]
