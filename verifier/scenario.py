@@ -1,0 +1,406 @@
+"""The ``scenario:`` block: what a run feeds the closed loop and for how long.
+
+Shared by ``verify simulate SCENARIO.yaml`` and the requirements files. Every quantity
+carries a unit and is stored in SI; every error names ``file:line`` and the dotted key.
+
+Format::
+
+    scenario:
+      duration: 30 s
+      start: 0 s               # optional, default 0 s (t0 of the run)
+      step: 1 ms               # communication step (default 1 ms)
+      scheme: gauss-seidel     # or jacobi (default gauss-seidel)
+      seed: 1                  # sensor noise seed (default 1)
+      initial_state: {x_t: 0 m, theta: 0 deg, x_t_dot: 0 m/s, theta_dot: 0 deg/s}
+      setpoint: {kind: sine, amplitude: 0.5 m, period: 15 s}
+      push: {time: 5 s, force: 4 N, duration: 0.1 s}
+      parameters:
+        plant.b_w: 0.02 N*m*s/rad
+
+Setpoint kinds (x_ref(t) in m; before/after a table it holds the end values):
+
+* ``constant``: ``value``
+* ``step``: ``time``, ``initial`` (default 0 m), ``final``
+* ``sine``: ``offset + amplitude * sin(2 pi t / period + phase)`` (offset, phase default 0)
+* ``ramp``: ``initial + slope * max(0, t - start)`` (start default 0 s, initial default 0 m)
+* ``table``: ``points: [[0 s, 0 m], [5 s, 1 m], ...]`` piecewise linear, times increasing
+
+A bare quantity (``setpoint: 0.2 m``) is a constant setpoint.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .errors import InputError
+from .units import UnitParseError, parse_quantity, ureg
+from .yamlfile import Node, load_yaml_text
+
+SCHEMES = ("gauss-seidel", "jacobi")
+DEFAULT_STEP = 1e-3
+
+#: initial_state key -> SI unit
+STATE_UNITS = {"x_t": "m", "theta": "rad", "x_t_dot": "m/s", "theta_dot": "rad/s"}
+
+#: setpoint kind -> {parameter: (unit, default or None if required)}
+SETPOINT_KINDS: dict[str, dict[str, tuple[str, float | None]]] = {
+    "constant": {"value": ("m", None)},
+    "step": {"time": ("s", None), "initial": ("m", 0.0), "final": ("m", None)},
+    "sine": {"amplitude": ("m", None), "period": ("s", None), "offset": ("m", 0.0),
+             "phase": ("rad", 0.0)},
+    "ramp": {"start": ("s", 0.0), "slope": ("m/s", None), "initial": ("m", 0.0)},
+    "table": {},  # points handled separately
+}
+
+_TOP_KEYS = ("duration", "start", "step", "scheme", "seed", "initial_state", "setpoint",
+             "push", "parameters")
+
+
+@dataclass(frozen=True)
+class Setpoint:
+    """Position setpoint x_ref(t) [m]. ``params`` are SI; a table keeps ``times``/``values``."""
+
+    kind: str = "constant"
+    params: dict[str, float] = field(default_factory=lambda: {"value": 0.0})
+    times: tuple[float, ...] = ()
+    values: tuple[float, ...] = ()
+
+    def value(self, t):
+        """x_ref at time(s) ``t`` [s] -> [m]; accepts a scalar or a numpy array."""
+        t = np.asarray(t, dtype=float)
+        p = self.params
+        if self.kind == "constant":
+            out = np.full_like(t, p["value"])
+        elif self.kind == "step":
+            out = np.where(t >= p["time"], p["final"], p["initial"])
+        elif self.kind == "sine":
+            out = p["offset"] + p["amplitude"] * np.sin(2 * math.pi * t / p["period"] + p["phase"])
+        elif self.kind == "ramp":
+            out = p["initial"] + p["slope"] * np.maximum(0.0, t - p["start"])
+        elif self.kind == "table":
+            out = np.interp(t, self.times, self.values)
+        else:  # pragma: no cover - parse_scenario only builds known kinds
+            raise ValueError(self.kind)
+        return float(out) if out.ndim == 0 else out
+
+
+@dataclass(frozen=True)
+class Push:
+    """Rectangular horizontal force pulse at the chassis centre of mass: ``force`` [N] on
+    ``time <= t < time + duration`` [s]."""
+
+    time: float
+    force: float
+    duration: float
+
+    def value(self, t):
+        t = np.asarray(t, dtype=float)
+        out = np.where((t >= self.time) & (t < self.time + self.duration), self.force, 0.0)
+        return float(out) if out.ndim == 0 else out
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A parsed scenario, SI throughout.
+
+    ``parameters`` maps ``component.variable`` to an SI value (float, or int/bool when the
+    file gave a bare integer/boolean); ``parameter_dims`` keeps the pint dimensionality of
+    each given quantity (``None`` for bare numbers) so the master can check it against the
+    FMU's declared unit; ``parameter_lines`` keeps the source line for error messages.
+    """
+
+    duration: float = 10.0
+    step: float = DEFAULT_STEP
+    scheme: str = "gauss-seidel"
+    seed: int = 1
+    initial_state: dict[str, float] = field(default_factory=dict)
+    setpoint: Setpoint = field(default_factory=Setpoint)
+    push: Push | None = None
+    parameters: dict[str, Any] = field(default_factory=dict)
+    start: float = 0.0
+    file: str | None = None
+    text: str | None = None   #: source text of the file (logged as metadata)
+    parameter_dims: dict[str, str | None] = field(default_factory=dict)
+    parameter_lines: dict[str, int | None] = field(default_factory=dict)
+
+    @property
+    def stop(self) -> float:
+        return self.start + self.duration
+
+    @property
+    def n_steps(self) -> int:
+        """Number of communication steps; the grid is start + k*step, k = 0..n_steps."""
+        return int(round(self.duration / self.step))
+
+    def parameter_error(self, name: str, message: str) -> InputError:
+        """An :class:`InputError` pointing at the line of parameter override ``name``."""
+        return InputError(message, file=self.file, line=self.parameter_lines.get(name),
+                          field=f"scenario.parameters.{name}")
+
+
+# --------------------------------------------------------------------------------------
+# parsing
+
+
+def _q(node: Node, path: str, value, unit: str) -> float:
+    try:
+        return parse_quantity(value, unit)
+    except UnitParseError as exc:
+        raise node.error(path, str(exc)) from None
+
+
+def _mapping(node: Node, path: str, value, allowed) -> dict:
+    if not isinstance(value, dict):
+        raise node.error(path, f"expected a mapping with keys {', '.join(allowed)}")
+    for key in value:
+        if key not in allowed:
+            raise node.error(f"{path}.{key}", f"unknown key '{key}'{did_you_mean(key, allowed)}")
+    return value
+
+
+def did_you_mean(name: str, candidates) -> str:
+    """``" (did you mean 'x'?)"`` for the closest candidate, or ``""``."""
+    close = difflib.get_close_matches(name, list(candidates), n=1, cutoff=0.6)
+    return f" (did you mean '{close[0]}'?)" if close else ""
+
+
+def _setpoint(node: Node, path: str, value) -> Setpoint:
+    if not isinstance(value, dict):
+        return Setpoint("constant", {"value": _q(node, path, value, "m")})
+    kind = value.get("kind")
+    if kind is None:
+        raise node.error(path, f"missing 'kind' (one of {', '.join(SETPOINT_KINDS)})")
+    if kind not in SETPOINT_KINDS:
+        raise node.error(f"{path}.kind", f"unknown setpoint kind '{kind}' (one of "
+                         f"{', '.join(SETPOINT_KINDS)}){did_you_mean(str(kind), SETPOINT_KINDS)}")
+    spec = SETPOINT_KINDS[kind]
+    allowed = ["kind", *spec] + (["points"] if kind == "table" else [])
+    _mapping(node, path, value, allowed)
+    params: dict[str, float] = {}
+    for key, (unit, default) in spec.items():
+        if key in value:
+            params[key] = _q(node, f"{path}.{key}", value[key], unit)
+        elif default is None:
+            raise node.error(path, f"setpoint kind '{kind}' needs '{key}'")
+        else:
+            params[key] = default
+    if kind == "sine" and params["period"] <= 0:
+        raise node.error(f"{path}.period", "period must be positive")
+    if kind != "table":
+        return Setpoint(kind, params)
+    points = value.get("points")
+    if not isinstance(points, list) or not points:
+        raise node.error(path, "table setpoint needs 'points: [[t, x_ref], ...]' (at least one)")
+    times, values = [], []
+    for i, point in enumerate(points):
+        where = f"{path}.points.{i}"
+        if not isinstance(point, list) or len(point) != 2:
+            raise node.error(where, "each point is [time, position], e.g. [5 s, 1 m]")
+        t = _q(node, where, point[0], "s")
+        if times and t <= times[-1]:
+            raise node.error(where, "table times must be strictly increasing")
+        times.append(t)
+        values.append(_q(node, where, point[1], "m"))
+    return Setpoint("table", {}, tuple(times), tuple(values))
+
+
+def _parameter_value(node: Node, path: str, value) -> tuple[Any, str | None]:
+    """SI value and pint dimensionality text of one override (None for bare numbers)."""
+    if isinstance(value, bool):
+        return value, None
+    if isinstance(value, int):
+        return value, None
+    if isinstance(value, float):
+        return value, None
+    if isinstance(value, str):
+        try:
+            q = ureg.Quantity(value.strip())
+        except Exception:
+            raise node.error(path, f"not a quantity: '{value}' (write e.g. '0.02 N*m*s/rad')") \
+                from None
+        if not hasattr(q, "dimensionality"):
+            return float(q), None
+        base = q.to_base_units()
+        return float(base.magnitude), str(q.dimensionality)
+    raise node.error(path, f"expected a number, a boolean or a quantity, got {value!r}")
+
+
+def parse_scenario(node: Node, path: str = "scenario") -> Scenario:
+    """Parse the scenario mapping found at dotted ``path`` of ``node`` (``""`` = the root).
+
+    Raises :class:`InputError` with ``file:line`` for unknown keys, missing units, wrong
+    dimensions, a non-positive duration or step, or an unknown scheme.
+    """
+    value = node.value
+    if path:
+        for part in path.split("."):
+            if not isinstance(value, dict) or part not in value:
+                raise node.error(path.rpartition(".")[0], f"missing '{part}' block")
+            value = value[part]
+    value = _mapping(node, path, value if value is not None else {}, _TOP_KEYS)
+    sub = (lambda key: f"{path}.{key}") if path else (lambda key: key)
+
+    if "duration" not in value:
+        raise node.error(path, "missing 'duration' (e.g. 'duration: 30 s')")
+    duration = _q(node, sub("duration"), value["duration"], "s")
+    start = _q(node, sub("start"), value["start"], "s") if "start" in value else 0.0
+    step = _q(node, sub("step"), value["step"], "s") if "step" in value else DEFAULT_STEP
+    if step <= 0:
+        raise node.error(sub("step"), f"step must be positive, got {step:g} s")
+    if duration <= 0:
+        raise node.error(sub("duration"), f"duration must be positive (stop after start), "
+                         f"got {duration:g} s")
+    n = duration / step
+    if abs(n - round(n)) > 1e-9 * max(1.0, n):
+        raise node.error(sub("duration"), f"duration {duration:g} s is not a whole number of "
+                         f"steps of {step:g} s")
+
+    scheme = value.get("scheme", "gauss-seidel")
+    scheme = normalise_scheme(scheme, lambda msg: node.error(sub("scheme"), msg))
+
+    seed = value.get("seed", 1)
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2 ** 31:
+        raise node.error(sub("seed"), f"seed must be an integer in [0, 2^31), got {seed!r}")
+
+    initial_state: dict[str, float] = {}
+    if "initial_state" in value:
+        block = _mapping(node, sub("initial_state"), value["initial_state"], STATE_UNITS)
+        for key, unit in STATE_UNITS.items():
+            if key in block:
+                initial_state[key] = _q(node, sub(f"initial_state.{key}"), block[key], unit)
+
+    setpoint = _setpoint(node, sub("setpoint"), value["setpoint"]) if "setpoint" in value \
+        else Setpoint()
+
+    push = None
+    if "push" in value and value["push"] is not None:
+        block = _mapping(node, sub("push"), value["push"], ("time", "force", "duration"))
+        for key in ("time", "force", "duration"):
+            if key not in block:
+                raise node.error(sub("push"), f"push needs 'time', 'force' and 'duration' "
+                                 f"(missing '{key}')")
+        push = Push(time=_q(node, sub("push.time"), block["time"], "s"),
+                    force=_q(node, sub("push.force"), block["force"], "N"),
+                    duration=_q(node, sub("push.duration"), block["duration"], "s"))
+        if push.duration <= 0:
+            raise node.error(sub("push.duration"), "push duration must be positive")
+
+    parameters: dict[str, Any] = {}
+    dims: dict[str, str | None] = {}
+    lines: dict[str, int | None] = {}
+    if "parameters" in value and value["parameters"] is not None:
+        block = value["parameters"]
+        if not isinstance(block, dict):
+            raise node.error(sub("parameters"), "expected a mapping 'component.variable: value'")
+        for name, raw in block.items():
+            where = sub(f"parameters.{name}")
+            if name.count(".") < 1 or not all(name.split(".", 1)):
+                raise node.error(where, f"parameter '{name}' must be 'component.variable'")
+            parameters[name], dims[name] = _parameter_value(node, where, raw)
+            lines[name] = node.line(where)
+
+    return Scenario(duration=duration, step=step, scheme=scheme, seed=seed,
+                    initial_state=initial_state, setpoint=setpoint, push=push,
+                    parameters=parameters, start=start, file=node.file,
+                    parameter_dims=dims, parameter_lines=lines)
+
+
+def normalise_scheme(scheme, error=None) -> str:
+    """``"gauss-seidel"`` or ``"jacobi"`` from user spellings (``gs``, ``Gauss_Seidel``...)."""
+    text = str(scheme).strip().lower().replace("_", "-").replace(" ", "-")
+    text = {"gs": "gauss-seidel", "gaussseidel": "gauss-seidel", "j": "jacobi"}.get(text, text)
+    if text not in SCHEMES:
+        msg = f"unknown scheme '{scheme}' (one of {', '.join(SCHEMES)})" \
+              f"{did_you_mean(str(scheme), SCHEMES)}"
+        raise error(msg) if error else InputError(msg, field="scheme")
+    return text
+
+
+def load_scenario_file(path: str | Path) -> Scenario:
+    """Load a YAML file whose top level has a ``scenario:`` block (other keys are ignored,
+    so a requirements file works too). The file text is kept in ``Scenario.text``."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise InputError(f"cannot read file: {exc.strerror}", file=str(path)) from None
+    node = load_yaml_text(text, str(path))
+    if not isinstance(node.value, dict) or "scenario" not in node.value:
+        raise InputError("missing top-level 'scenario:' block", file=str(path), line=1)
+    scenario = parse_scenario(node, "scenario")
+    return _with(scenario, text=text)
+
+
+def scenario_from_text(text: str, file: str = "<scenario>") -> Scenario:
+    """Parse YAML ``text`` with a top-level ``scenario:`` block (tests, API users)."""
+    node = load_yaml_text(text, file)
+    if not isinstance(node.value, dict) or "scenario" not in node.value:
+        raise InputError("missing top-level 'scenario:' block", file=file, line=1)
+    return _with(parse_scenario(node, "scenario"), text=text)
+
+
+def _with(scenario: Scenario, **changes) -> Scenario:
+    from dataclasses import replace
+    return replace(scenario, **changes)
+
+
+__all__ = ["Scenario", "Setpoint", "Push", "parse_scenario", "load_scenario_file",
+           "scenario_from_text", "scenario_parameters", "did_you_mean", "normalise_scheme",
+           "SCHEMES", "STATE_UNITS", "SETPOINT_KINDS"]
+
+
+# --------------------------------------------------------------------------------------
+# scenario -> FMU parameters
+
+#: setpoint kind -> Integer code of the Scenario FMU's ``setpoint_kind`` parameter
+SETPOINT_CODES = {"constant": 0, "step": 1, "sine": 2, "ramp": 3, "table": 4}
+#: maximum number of table points the Scenario FMU holds
+TABLE_SIZE = 32
+
+
+def scenario_parameters(scenario: Scenario) -> dict[str, Any]:
+    """FMU start values (``component.variable`` -> SI value) that make the Scenario, Plant
+    and Sensors FMUs reproduce ``scenario``: setpoint and push signal descriptions, the
+    plant's initial state and the sensor noise seed. The explicit ``scenario.parameters``
+    overrides come last and win.
+    """
+    sp = scenario.setpoint
+    p = sp.params
+    out: dict[str, Any] = {"scenario.setpoint_kind": SETPOINT_CODES[sp.kind]}
+    if sp.kind == "constant":
+        out["scenario.setpoint_offset"] = p["value"]
+    elif sp.kind == "step":
+        out.update({"scenario.setpoint_time": p["time"], "scenario.setpoint_offset": p["initial"],
+                    "scenario.setpoint_final": p["final"]})
+    elif sp.kind == "sine":
+        out.update({"scenario.setpoint_amplitude": p["amplitude"],
+                    "scenario.setpoint_period": p["period"],
+                    "scenario.setpoint_offset": p["offset"], "scenario.setpoint_phase": p["phase"]})
+    elif sp.kind == "ramp":
+        out.update({"scenario.setpoint_time": p["start"], "scenario.setpoint_slope": p["slope"],
+                    "scenario.setpoint_offset": p["initial"]})
+    elif sp.kind == "table":
+        if len(sp.times) > TABLE_SIZE:
+            raise InputError(f"a table setpoint holds at most {TABLE_SIZE} points, got "
+                             f"{len(sp.times)}", file=scenario.file, field="scenario.setpoint.points")
+        out["scenario.table_size"] = len(sp.times)
+        for i, (t, x) in enumerate(zip(sp.times, sp.values)):
+            out[f"scenario.table_time[{i + 1}]"] = t
+            out[f"scenario.table_value[{i + 1}]"] = x
+    if scenario.push is not None:
+        out.update({"scenario.push_time": scenario.push.time,
+                    "scenario.push_force": scenario.push.force,
+                    "scenario.push_duration": scenario.push.duration})
+    else:
+        out["scenario.push_force"] = 0.0
+    for key, value in scenario.initial_state.items():
+        out[f"plant.{key}0"] = value
+    out["sensors.seed"] = scenario.seed
+    out.update(scenario.parameters)
+    return out
