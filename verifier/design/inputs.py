@@ -35,8 +35,12 @@ class DesignInputs:
     process_noise
         Diagonal of the continuous process-noise intensity R_v of eq 56, per state
         [m^2/s, rad^2/s, m^2/s^3, rad^2/s^3]. The paper's eq 62 gives R_v = 0.1 R_w, which has the
-        wrong shape (R_w is 3x3, R_v 4x4); the default here models an unmeasured torque disturbance
-        on the velocity states, see :func:`verifier.design.kalman.process_noise`.
+        wrong shape (R_w is 3x3, R_v 4x4). The default puts most of the process noise on the
+        velocities (unmeasured torque disturbances such as a push) and 1e-4 rad^2/s on the tilt:
+        with 1e-10 there (first iteration of the Fig 20 loop) the tilt estimate started at 0 and
+        took ~14 s to reach the accelerometer's reading, and a 30 deg initial tilt was lost; with
+        1e-4 the estimator converges in a fraction of a second and tilts up to about 33 deg and
+        0.1 s pushes up to about 5 N are recovered on the nonlinear plant with sensor noise.
     accel_motion_std
         Extra standard deviation of the accelerometer tilt [rad] that accounts for the chassis'
         own linear acceleration, which atan2(-a_x, a_z) cannot tell from gravity (section IV-C).
@@ -48,7 +52,7 @@ class DesignInputs:
     beta: tuple[float, ...] | None = None
     placement_pole: float = -80.0
     period: float = 1e-3
-    process_noise: tuple[float, float, float, float] = (1e-10, 1e-10, 1e-2, 1e0)
+    process_noise: tuple[float, float, float, float] = (1e-10, 1e-4, 1e-2, 1e0)
     accel_motion_std: float = math.radians(2.0)
 
     def with_values(self, **changes) -> "DesignInputs":
