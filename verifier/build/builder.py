@@ -1,0 +1,134 @@
+"""Build the project's FMUs: spec -> modelDescription.xml + C header -> compile -> zip.
+
+Each model folder ``fmus/<model>/`` holds ``spec.py`` (``spec(vehicle, design) -> ModelSpec``)
+and ``model.c`` (its equations); ``fmus/glue/`` holds the FMI 2.0 glue shared by all.
+"""
+
+from __future__ import annotations
+
+import importlib
+import os
+import tempfile
+import warnings
+from pathlib import Path
+
+import fmpy
+
+from ..errors import InputError, ToolError
+from ..vehicle import Vehicle, load_vehicle
+from .compiler import compile_shared_library, find_compiler, platform_folder
+from .header import header_text
+from .model_description import model_description_xml
+from .package import write_fmu
+from .spec import ModelSpec
+
+FMUS_DIR = Path(__file__).resolve().parents[2] / "fmus"
+GLUE_FILES = ("fmu_glue.c", "fmu_glue.h")
+FMI_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
+
+#: FMU name (model identifier) -> folder under fmus/
+MODELS = {"Plant": "plant", "Sensors": "sensors", "Controller": "controller",
+          "Scenario": "scenario"}
+
+
+class CompilerWarning(UserWarning):
+    """The C compiler printed diagnostics while building an FMU."""
+
+
+def fmi_headers_dir() -> Path:
+    """Folder of the FMI 2.0 headers shipped with fmpy."""
+    path = Path(fmpy.__file__).resolve().parent / "c-code"
+    if not (path / FMI_HEADERS[0]).is_file():
+        raise ToolError(f"the FMI 2.0 headers were not found in {path} (fmpy installation)")
+    return path
+
+
+def resolve_vehicle(vehicle: Vehicle | str | os.PathLike | None) -> Vehicle:
+    if vehicle is None or isinstance(vehicle, Vehicle):
+        return vehicle or load_vehicle()
+    return load_vehicle(vehicle)
+
+
+def resolve_design(vehicle: Vehicle, design=None):
+    """The controller design whose numbers become the Controller's parameter start values."""
+    if design is not None:
+        return design
+    from ..design import design_controller
+    return design_controller(vehicle)
+
+
+def model_spec(name: str, vehicle: Vehicle, design=None) -> ModelSpec:
+    """The :class:`ModelSpec` of FMU ``name`` (a key of :data:`MODELS`)."""
+    if name not in MODELS:
+        raise InputError(f"unknown FMU {name!r}; expected one of {', '.join(MODELS)}")
+    module = importlib.import_module(f"fmus.{MODELS[name]}.spec")
+    spec = module.spec(vehicle, design)
+    spec.check()
+    return spec
+
+
+def fmu_files(spec: ModelSpec, model_dir: Path) -> tuple[str, dict[str, bytes]]:
+    """GUID and the text files of the FMU (modelDescription.xml and sources/)."""
+    glue = {name: (FMUS_DIR / "glue" / name).read_text("utf-8") for name in GLUE_FILES}
+    model_sources = {name: (model_dir / name).read_text("utf-8") for name in spec.sources}
+    guid = spec.guid(*glue.values(), *model_sources.values())
+    sources = {**glue, **model_sources, "model_variables.h": header_text(spec, guid)}
+    headers = fmi_headers_dir()
+    for name in FMI_HEADERS:
+        sources[name] = (headers / name).read_text("utf-8")
+    c_files = sorted(name for name in sources if name.endswith(".c"))
+    files = {"modelDescription.xml": model_description_xml(spec, guid, c_files).encode("utf-8")}
+    files.update({f"sources/{name}": text.encode("utf-8") for name, text in sources.items()})
+    return guid, files
+
+
+def build_fmu(spec: ModelSpec, model_dir: Path, out_dir: Path,
+              compiler: list[str] | None = None) -> Path:
+    """Generate, compile and package one FMU into ``out_dir/<modelIdentifier>.fmu``."""
+    _, files = fmu_files(spec, model_dir)
+    folder, suffix = platform_folder()
+    ident = spec.model_identifier
+    with tempfile.TemporaryDirectory(prefix=f"fmu-{ident}-") as tmp:
+        src = Path(tmp) / "sources"
+        src.mkdir()
+        for name, data in files.items():
+            if name.startswith("sources/"):
+                (src / name.split("/", 1)[1]).write_bytes(data)
+        c_files = sorted(n.split("/", 1)[1] for n in files if n.endswith(".c"))
+        library, diagnostics = compile_shared_library(src, c_files, ident + suffix, compiler)
+        if diagnostics:
+            warnings.warn(f"{ident}: {diagnostics}", CompilerWarning, stacklevel=2)
+        files[f"binaries/{folder}/{ident}{suffix}"] = library.read_bytes()
+    return write_fmu(Path(out_dir) / f"{ident}.fmu", files)
+
+
+def build_fmus(vehicle: Vehicle | str | os.PathLike | None = None, design=None,
+               out_dir: str | os.PathLike = "fmus/build", *, models=None,
+               compiler: list[str] | None = None) -> dict[str, Path]:
+    """Build the FMUs of the closed loop and return ``{name: path}``.
+
+    Parameters
+    ----------
+    vehicle : Vehicle, path or None
+        Vehicle parameters (start values of the plant and sensor parameters); ``None`` loads
+        the nominal vehicle of the paper.
+    design : verifier.design.Design or None
+        Controller design (start values of the controller gains and matrices); ``None`` runs
+        :func:`verifier.design.design_controller` for ``vehicle``.
+    out_dir : path
+        Where ``Plant.fmu``, ``Sensors.fmu``, ``Controller.fmu`` and ``Scenario.fmu`` go.
+    models : iterable of str, optional
+        Subset of :data:`MODELS` to build (default: all).
+    compiler : list of str, optional
+        Compiler command; default :func:`verifier.build.compiler.find_compiler`.
+    """
+    v = resolve_vehicle(vehicle)
+    names = list(models) if models is not None else list(MODELS)
+    for name in names:
+        if name not in MODELS:
+            raise InputError(f"unknown FMU {name!r}; expected one of {', '.join(MODELS)}")
+    d = resolve_design(v, design) if "Controller" in names else design
+    argv = compiler or find_compiler()
+    out = Path(out_dir)
+    return {name: build_fmu(model_spec(name, v, d), FMUS_DIR / MODELS[name], out, argv)
+            for name in names}
