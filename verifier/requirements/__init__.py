@@ -1,0 +1,57 @@
+"""Requirements DSL: load, bind to the FMUs' signals, run and evaluate with margins.
+
+API::
+
+    rf = load_requirement_file("requirements/sine_tracking.yaml")   # schema + units
+    outcome, info = verify_file(rf, "reports/sine_tracking")          # simulate + evaluate
+    outcome, info = verify_file(rf, out, log="run.mcap")              # or a recorded run
+    outcome.passed, outcome.nominal.results[0].margin
+
+The check operators alone are in :mod:`verifier.requirements.checks`.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from .checks import CheckResult, always, eventually, never, no_event, settles, tracks
+from .evaluate import RequirementResult, evaluate_requirement
+from .loader import RequirementFile, load_requirement_file, requirement_file_from_text
+from .runs import FileOutcome, RunOutcome, SearchOutcome, run_file, sha256_of
+
+__all__ = ["load_requirement_file", "requirement_file_from_text", "verify_file",
+           "evaluate_log", "RequirementFile", "RequirementResult", "FileOutcome",
+           "RunOutcome", "SearchOutcome", "CheckResult", "tracks", "always", "never",
+           "settles", "eventually", "no_event", "evaluate_requirement", "run_file"]
+
+
+def evaluate_log(rf: RequirementFile, log: str | Path) -> FileOutcome:
+    """Evaluate ``rf`` on a recorded run (.mcap or .csv) instead of simulating."""
+    from .logs import read_recorded
+    from .runs import evaluate_signals
+    rec = read_recorded(log, rf)
+    rf.bind(rec.catalog)
+    results = evaluate_signals(rf, rf.scenario, rec.signals, rec.events, rec.status)
+    ends = [float(s.t[-1]) for s in rec.signals.values() if len(s.t)]
+    from .runs import _event_dicts
+    nominal = RunOutcome(name="log", values={}, status=rec.status, results=results,
+                         log=str(log), sha256=sha256_of(log), end_time=max(ends, default=None),
+                         events=_event_dicts(rec.events), metadata_issues=rec.issues)
+    return FileOutcome(rf, nominal, [], None)
+
+
+def verify_file(rf: RequirementFile, out_dir: str | Path, *, log: str | Path | None = None,
+                jobs: int | None = None, progress=None) -> tuple[FileOutcome, dict]:
+    """Simulate (or read ``log``) and evaluate every requirement, sweep point and search of
+    ``rf``; logs go to ``out_dir/runs``. Returns the outcome and the report options."""
+    if log is not None:
+        if rf.sweep or rf.search:
+            if progress:
+                progress(f"{rf.stem}: sweep and search need simulations; a log gives only the "
+                         "nominal run")
+        outcome = evaluate_log(rf, log)
+        return outcome, {"mode": "log", "log": str(log), "log_sha256": outcome.nominal.sha256}
+    from .signals import default_catalog
+    rf.bind(default_catalog(rf.system))
+    outcome = run_file(rf, out_dir, jobs=jobs, progress=progress)
+    return outcome, {"mode": "simulation"}

@@ -344,9 +344,13 @@ def no_event(t, flag, *, events=(), name: str = "fallen", start=None, stop=None)
     if not mask.any():
         return _empty("no_event", start, stop)
     tw, fw = t[mask], flag[mask].astype(float) != 0
-    times = [float(e["time"]) for e in events if e.get("name") == name
-             and (start is None or e["time"] >= start - _EDGE)
-             and (stop is None or e["time"] <= stop + _EDGE)]
+    times = []
+    for e in events:  # dicts {"name"|"kind", "time"|"t"} or verifier.log Event objects
+        kind = e.get("name", e.get("kind")) if isinstance(e, dict) else getattr(e, "kind", None)
+        te = (e.get("time", e.get("t")) if isinstance(e, dict) else getattr(e, "time", None))
+        if kind == name and te is not None and (start is None or te >= start - _EDGE) \
+                and (stop is None or te <= stop + _EDGE):
+            times.append(float(te))
     if fw.any():
         times.append(float(tw[np.argmax(fw)]))
     plot = {"t": tw, "y": fw.astype(float), "lower": np.zeros(tw.shape),

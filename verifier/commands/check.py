@@ -1,0 +1,129 @@
+"""``verify PATH... [--log RUN.mcap|RUN.csv] [--out DIR] [--jobs N]``: the main job.
+
+Each requirement file is simulated on the FMU closed loop (or evaluated on a recorded log),
+every requirement is judged with its margin, and the reports are written to
+``reports/<file-stem>/``: index.html, report.md, junit.xml, results.json. A folder runs
+every ``*.yaml`` in it and adds a combined summary in the output folder.
+
+Exit code: 0 all pass, 1 any requirement fails, 2 invalid input or a tool error.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from ..errors import InputError
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("paths", nargs="+", metavar="PATH",
+                        help="requirement files (YAML) or folders of them")
+    parser.add_argument("--log", metavar="RUN", help="evaluate this recorded run (.mcap from "
+                        "'verify simulate', or .csv with a 'csv:' block in the file) instead of "
+                        "simulating; only with a single requirement file")
+    parser.add_argument("--out", metavar="DIR", help="report folder (default: reports/<file "
+                        "stem>; with several files, DIR/<file stem> plus a summary in DIR)")
+    parser.add_argument("--jobs", type=int, default=None, metavar="N",
+                        help="parallel processes for sweep points and searches (default: all "
+                        "cores)")
+
+
+def _files(paths: list[str]) -> list[Path]:
+    out: list[Path] = []
+    for p in map(Path, paths):
+        if p.is_dir():
+            found = sorted(list(p.glob("*.yaml")) + list(p.glob("*.yml")))
+            if not found:
+                raise InputError("no requirement files (*.yaml) in this folder", file=str(p))
+            out += found
+        elif p.exists():
+            out.append(p)
+        else:
+            raise InputError("no such file or folder", file=str(p))
+    return out
+
+
+class _Progress:
+    """A tqdm bar on a terminal, plain lines otherwise (CI logs)."""
+
+    def __init__(self, enabled_bar: bool):
+        self.bar = None
+        if enabled_bar:
+            from tqdm import tqdm
+            self.bar = tqdm(unit="run", leave=False, file=sys.stderr, dynamic_ncols=True)
+
+    def __call__(self, message: str) -> None:
+        if self.bar is not None:
+            self.bar.update(1)
+            self.bar.set_description_str(message[:60])
+        else:
+            print(message, flush=True)
+
+    def close(self):
+        if self.bar is not None:
+            self.bar.close()
+
+
+def run(args) -> int:
+    from ..report import write_combined_reports, write_file_reports
+    from ..requirements import verify_file
+    from ..requirements.loader import load_requirement_file
+
+    if args.jobs is not None and args.jobs < 1:
+        raise InputError(f"--jobs must be at least 1, got {args.jobs}", field="--jobs")
+    files = _files(args.paths)
+    if args.log and len(files) != 1:
+        raise InputError("--log evaluates one requirement file; got "
+                         f"{len(files)}", field="--log")
+    loaded = [load_requirement_file(f) for f in files]   # all inputs checked before any run
+    stems = [rf.stem for rf in loaded]
+    dup = {s for s in stems if stems.count(s) > 1}
+    if dup:
+        raise InputError(f"two requirement files share the stem '{sorted(dup)[0]}' (their "
+                         "reports would overwrite each other)")
+    single = len(loaded) == 1
+    base = Path(args.out) if args.out else Path("reports")
+    progress = _Progress(sys.stderr.isatty())
+    all_results, links = [], {}
+    try:
+        for rf in loaded:
+            out_dir = base if (single and args.out) else base / rf.stem
+            outcome, info = verify_file(rf, out_dir, log=args.log, jobs=args.jobs,
+                                        progress=progress)
+            res = write_file_reports(outcome, out_dir, **info)
+            all_results.append(res)
+            links[res["file"]] = str(Path(rf.stem) / "index.html") if not single else ""
+            _print_file(res, out_dir, progress)
+    finally:
+        progress.close()
+    if not single:
+        write_combined_reports(all_results, base, links)
+        n = sum(r["passed"] for r in all_results)
+        print(f"summary: {n}/{len(all_results)} files pass; combined report in {base}/")
+    return 0 if all(r["passed"] for r in all_results) else 1
+
+
+def _print_file(res: dict, out_dir: Path, progress) -> None:
+    lines = [f"{'PASS' if res['passed'] else 'FAIL'} {res['file']}: {res['title']}"]
+    for issue in res.get("metadata_issues") or []:
+        lines.append(f"  log mismatch: {issue}")
+    for r in res["requirements"]:
+        margin = "—" if r["margin"] is None else f"{r['margin']:+.4g} {r['unit']}"
+        at = "" if r["worst_time"] is None else f" at t = {r['worst_time']:.3f} s"
+        lines.append(f"  {'pass' if r['passed'] else 'FAIL'} {r['id']}: margin {margin}{at}")
+    if res.get("sweep"):
+        sw = res["sweep"]
+        nf = sum(not p["passed"] for p in sw["points"])
+        lines.append(f"  sweep: {len(sw['points']) - nf}/{len(sw['points'])} points pass")
+    s = res.get("search")
+    if s:
+        found = "none" if s["found"] is None else f"{s['found']:.4g} {s['unit']}"
+        lines.append(f"  {'pass' if s['passed'] else 'FAIL'} search {s['parameter']}: "
+                     f"largest pass {found} (required >= {s['minimum']:g} {s['unit']})")
+    lines.append(f"  reports: {out_dir}/index.html, report.md, junit.xml, results.json")
+    text = "\n".join(lines)
+    if progress.bar is not None:
+        progress.bar.clear()
+    print(text, flush=True)

@@ -1,0 +1,136 @@
+"""``index.html``: a self-contained page (inline CSS, figures as base64 PNG) per file."""
+
+from __future__ import annotations
+
+import html
+from pathlib import Path
+
+from . import plots
+
+_CSS = """
+body{font-family:system-ui,sans-serif;margin:2em;max-width:1100px;color:#222}
+h1{font-size:1.5em}h2{font-size:1.2em;margin-top:1.6em}
+table{border-collapse:collapse;margin:.6em 0}td,th{border:1px solid #ccc;padding:.25em .6em;
+font-size:.9em;vertical-align:top}th{background:#f3f3f3}
+.pass{color:#17702c;font-weight:600}.fail{color:#b3261e;font-weight:700}
+.req{border:1px solid #ddd;padding:.6em 1em;margin:1em 0;border-radius:4px}
+code{background:#f5f5f5;padding:0 .2em}img{max-width:100%}.small{color:#666;font-size:.85em}
+"""
+
+
+def _e(x) -> str:
+    return html.escape(str(x))
+
+
+def _verdict(ok: bool) -> str:
+    return '<span class="pass">PASS</span>' if ok else '<span class="fail">FAIL</span>'
+
+
+def _margin(r) -> str:
+    m = r["margin"] if isinstance(r, dict) else r.margin
+    u = r["unit"] if isinstance(r, dict) else r.unit
+    return "—" if m is None else f"{m:+.4g} {_e(u)}"
+
+
+def _img(b64: str | None, alt: str) -> str:
+    if not b64:
+        return ""
+    return f'<img alt="{_e(alt)}" src="data:image/png;base64,{b64}">'
+
+
+def file_html(outcome, res: dict) -> str:
+    """The page of one requirement file (``outcome``: FileOutcome, ``res``: its results)."""
+    rf = outcome.rf
+    parts = [f"<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>"
+             f"<title>{_e(rf.title)}</title><style>{_CSS}</style></head><body>",
+             f"<h1>{_verdict(res['passed'])} {_e(rf.title)}</h1>",
+             f"<p>File <code>{_e(rf.path)}</code> · id <code>{_e(rf.id)}</code> · "
+             f"traceability: <b>{_e(rf.source or '—')}</b></p>"]
+    if rf.description:
+        parts.append(f"<p>{_e(rf.description)}</p>")
+    sc = rf.scenario
+    parts.append(f"<p class='small'>Scenario: {sc.duration:g} s, step {sc.step * 1e3:g} ms, "
+                 f"{_e(sc.scheme)}, seed {sc.seed}; mode: {_e(res['mode'])}; run status: "
+                 f"{_e(res['run']['status'])}, data end at "
+                 f"{'—' if res['run']['end_time'] is None else format(res['run']['end_time'], '.3f')}"
+                 f" s</p>")
+    if res.get("metadata_issues"):
+        parts.append("<p class='fail'>The log does not match the file's scenario:</p><ul>"
+                     + "".join(f"<li>{_e(i)}</li>" for i in res["metadata_issues"]) + "</ul>")
+    # summary table
+    parts.append("<h2>Requirements</h2><table><tr><th>id</th><th>requirement</th>"
+                 "<th>source</th><th>check</th><th>verdict</th><th>margin</th>"
+                 "<th>worst at</th></tr>")
+    for r in res["requirements"]:
+        wt = "—" if r["worst_time"] is None else f"{r['worst_time']:.3f} s"
+        parts.append(f"<tr><td><a href='#req-{_e(r['id'])}'>{_e(r['id'])}</a></td>"
+                     f"<td>{_e(r['text'])}</td><td>{_e(r['source'])}</td>"
+                     f"<td><code>{_e(r['check'])}</code> {_e(r['signal'])}</td>"
+                     f"<td>{_verdict(r['passed'])}</td><td>{_margin(r)}</td><td>{wt}</td></tr>")
+    parts.append("</table>")
+    for r in outcome.nominal.results:
+        fig = plots.requirement_figure(r)
+        parts.append(f"<div class='req' id='req-{_e(r.id)}'><b>{_e(r.id)}</b> — {_e(r.text)} "
+                     f"({_e(r.source)}) {_verdict(r.passed)}, margin {_margin(r)}"
+                     f"<br><span class='small'>{_e(r.message)}</span><br>"
+                     f"{_img(fig, r.id)}</div>")
+    sw = res.get("sweep")
+    if sw:
+        ids = [r["id"] for r in res["requirements"]]
+        parts.append(f"<h2>Sweep {_verdict(sw['passed'])}</h2><table><tr><th>point</th>"
+                     + "".join(f"<th>{_e(i)}</th>" for i in ids) + "<th>log</th></tr>")
+        for p in sw["points"]:
+            point = ", ".join(f"{_e(k)} = {_e(v)}" for k, v in p["values"].items())
+            cells = "".join(f"<td>{_verdict(r['passed'])} {_margin(r)}</td>"
+                            for r in p["requirements"])
+            parts.append(f"<tr><td>{point}</td>{cells}<td class='small'>{_e(p['log'] or '')}"
+                         f"</td></tr>")
+        parts.append("</table>")
+        from ..requirements.runs import trace_signals
+        for sig in trace_signals(rf):
+            parts.append(_img(plots.sweep_figure(outcome.sweep, sig), f"sweep {sig}"))
+    s = res.get("search")
+    if s:
+        found = "no value passed" if s["found"] is None else f"{s['found']:.4g} {_e(s['unit'])}"
+        parts.append(f"<h2>Capability search {_verdict(s['passed'])}</h2>"
+                     f"<p>{_e(s.get('text') or '')} {('(' + _e(s['source']) + ')') if s.get('source') else ''}"
+                     f"</p><p>Largest value of <code>{_e(s['parameter'])}</code> for which all "
+                     f"requirements pass: <b>{found}</b> (resolution {s['resolution']:.3g} "
+                     f"{_e(s['unit'])}); required at least {s['minimum']:.4g} {_e(s['unit'])}."
+                     + (" <span class='fail'>Non-monotone: a value passed above a failure.</span>"
+                        if s.get("non_monotone") else "") + "</p>")
+        parts.append(_img(plots.search_figure(s), "search"))
+        parts.append("<table><tr><th>value</th><th>verdict</th><th>failed requirements</th>"
+                     "<th>log</th></tr>")
+        for e in s["evaluations"]:
+            parts.append(f"<tr><td>{e['value']:.5g} {_e(s['unit'])}</td>"
+                         f"<td>{_verdict(e['passed'])}</td><td>{_e(', '.join(e['failed']))}</td>"
+                         f"<td class='small'>{_e(e['log'] or '')}</td></tr>")
+        parts.append("</table>")
+    parts.append("<h2>Provenance</h2><table>")
+    parts.append(f"<tr><th>log file</th><td><code>{_e(res.get('log') or '—')}</code></td></tr>")
+    parts.append(f"<tr><th>log SHA-256</th><td><code>{_e(res.get('log_sha256') or '—')}</code>"
+                 "</td></tr>")
+    for k, v in res["tools"].items():
+        parts.append(f"<tr><th>{_e(k)}</th><td>{_e(v)}</td></tr>")
+    parts.append("</table></body></html>\n")
+    return "\n".join(parts)
+
+
+def combined_html(files: list[dict], links: dict[str, str]) -> str:
+    rows = "".join(
+        f"<tr><td><a href='{_e(links.get(r['file'], ''))}'>{_e(r['file'])}</a></td>"
+        f"<td>{_e(r['title'])}</td><td>{_e(r['source'])}</td><td>{_verdict(r['passed'])}</td>"
+        f"<td>{r['summary']['failed']}/{r['summary']['requirements']}</td></tr>" for r in files)
+    n = sum(r["passed"] for r in files)
+    return (f"<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>Verification "
+            f"summary</title><style>{_CSS}</style></head><body><h1>Verification summary: "
+            f"{n}/{len(files)} files pass</h1><table><tr><th>file</th><th>title</th>"
+            f"<th>source</th><th>verdict</th><th>failed</th></tr>{rows}</table></body></html>\n")
+
+
+def write_html(path: str | Path, text: str) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(text, encoding="utf-8")
+    return path

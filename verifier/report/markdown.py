@@ -1,0 +1,87 @@
+"""``report.md``: short enough for a CI job summary (e.g. ``$GITHUB_STEP_SUMMARY``)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+
+def _margin(r: dict) -> str:
+    return "—" if r["margin"] is None else f"{r['margin']:+.4g} {r['unit']}".rstrip()
+
+
+def _time(x) -> str:
+    return "—" if x is None else f"{x:.3f} s"
+
+
+def _esc(text: str) -> str:
+    return str(text).replace("|", "\\|").replace("\n", " ")
+
+
+def file_markdown(res: dict, level: int = 2) -> str:
+    h = "#" * level
+    verdict = "PASS" if res["passed"] else "FAIL"
+    lines = [f"{h} {verdict}: {_esc(res['title'])} (`{res['file']}`)", ""]
+    if res.get("source"):
+        lines += [f"Source: {_esc(res['source'])}", ""]
+    if res.get("log"):
+        lines += [f"Log: `{res['log']}` (SHA-256 `{res.get('log_sha256') or '—'}`)", ""]
+    for issue in res.get("metadata_issues") or []:
+        lines.append(f"- **log does not match the scenario**: {_esc(issue)}")
+    if res.get("metadata_issues"):
+        lines.append("")
+    lines += ["| requirement | source | verdict | margin | worst at | detail |",
+              "|---|---|---|---|---|---|"]
+    for r in res["requirements"]:
+        lines.append(f"| `{r['id']}` {_esc(r['text'])} | {_esc(r['source'])} | "
+                     f"{'pass' if r['passed'] else '**FAIL**'} | {_margin(r)} | "
+                     f"{_time(r['worst_time'])} | {_esc(r['message'])} |")
+    sw = res.get("sweep")
+    if sw:
+        lines += ["", f"{h}# Sweep ({len(sw['points'])} points, "
+                  f"{'all pass' if sw['passed'] else 'failures'})", ""]
+        ids = [r["id"] for r in res["requirements"]]
+        lines += ["| point | " + " | ".join(f"`{i}`" for i in ids) + " |",
+                  "|---|" + "---|" * len(ids)]
+        for p in sw["points"]:
+            point = ", ".join(f"{k} = {v}" for k, v in p["values"].items())
+            cells = []
+            for r in p["requirements"]:
+                cells.append(("" if r["passed"] else "**FAIL** ") + _margin(r))
+            lines.append(f"| {point} | " + " | ".join(cells) + " |")
+    s = res.get("search")
+    if s:
+        found = "no value passed" if s["found"] is None else f"{s['found']:.4g} {s['unit']}"
+        above = "" if s["first_fail"] is None else \
+            f", first failure at {s['first_fail']:.4g} {s['unit']}"
+        lines += ["", f"{h}# Capability search: {s['parameter']}", "",
+                  f"{'PASS' if s['passed'] else '**FAIL**'}: largest passing value {found}"
+                  f"{above} (resolution {s['resolution']:.3g} {s['unit']}); required at least "
+                  f"{s['minimum']:.4g} {s['unit']}. {len(s['evaluations'])} runs."]
+        if s.get("non_monotone"):
+            lines.append("Warning: a value passed above a failing one (the pass set is not an "
+                         "interval); the bracket shown is around the first failure.")
+    return "\n".join(lines) + "\n"
+
+
+def combined_markdown(files: list[dict]) -> str:
+    n_pass = sum(r["passed"] for r in files)
+    lines = [f"# Verification summary: {n_pass}/{len(files)} files pass", "",
+             "| file | verdict | requirements failed | sweep points failed | search |",
+             "|---|---|---|---|---|"]
+    for r in files:
+        s = r.get("search")
+        search = "—" if not s else (
+            f"{'pass' if s['passed'] else 'FAIL'}: "
+            f"{'none' if s['found'] is None else format(s['found'], '.4g')} {s['unit']} "
+            f"(≥ {s['minimum']:g})")
+        lines.append(f"| `{r['file']}` | {'pass' if r['passed'] else '**FAIL**'} | "
+                     f"{r['summary']['failed']}/{r['summary']['requirements']} | "
+                     f"{r['summary']['sweep_failed']}/{r['summary']['sweep_points']} | {search} |")
+    return "\n".join(lines) + "\n"
+
+
+def write_markdown(path: str | Path, text: str) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(text, encoding="utf-8")
+    return path

@@ -1,0 +1,74 @@
+"""``results.json``: the machine-readable form of a verification, which the other reports
+(and ``scripts/requirements_table.py``) are rendered from.
+
+No wall-clock time is written, so the same inputs give the same file.
+"""
+
+from __future__ import annotations
+
+import json
+import platform
+from importlib import metadata as importlib_metadata
+from pathlib import Path
+
+SCHEMA = "balance-verifier/results/1"
+
+_TOOLS = ("balance-verifier", "numpy", "scipy", "fmpy", "mcap", "pint", "jsonschema",
+          "matplotlib", "control")
+
+
+def tool_versions() -> dict[str, str]:
+    out = {"python": platform.python_version()}
+    for name in _TOOLS:
+        try:
+            out[name] = importlib_metadata.version(name)
+        except importlib_metadata.PackageNotFoundError:
+            out[name] = "not installed"
+    return out
+
+
+def file_results(outcome, *, mode: str = "simulation", log: str | None = None,
+                 log_sha256: str | None = None) -> dict:
+    """results.json content of one requirement file (a FileOutcome)."""
+    rf = outcome.rf
+    nominal = outcome.nominal.to_dict()
+    reqs = nominal["requirements"]
+    sweep = None
+    if rf.sweep:
+        sweep = {"axes": [{"parameter": a.path, "unit": a.unit,
+                           "values": [str(x) for x in a.texts]} for a in rf.sweep],
+                 "passed": all(p.passed for p in outcome.sweep),
+                 "points": [p.to_dict() for p in outcome.sweep]}
+    search = outcome.search.to_dict() if outcome.search else None
+    n_fail = sum(not r["passed"] for r in reqs)
+    return {
+        "schema": SCHEMA,
+        "file": rf.path,
+        "id": rf.id,
+        "title": rf.title,
+        "source": rf.source,
+        "passed": bool(outcome.passed),
+        "mode": mode,
+        "log": log or outcome.nominal.log,
+        "log_sha256": log_sha256 or outcome.nominal.sha256,
+        "scenario": {"duration_s": rf.scenario.duration, "step_s": rf.scenario.step,
+                     "scheme": rf.scenario.scheme, "seed": rf.scenario.seed},
+        "requirements": reqs,
+        "metadata_issues": outcome.nominal.metadata_issues,
+        "run": {k: nominal[k] for k in ("status", "end_time", "events")},
+        "sweep": sweep,
+        "search": search,
+        "summary": {"requirements": len(reqs), "failed": n_fail,
+                    "sweep_points": len(outcome.sweep),
+                    "sweep_failed": sum(not p.passed for p in outcome.sweep),
+                    "search_passed": None if search is None else search["passed"]},
+        "tools": tool_versions(),
+    }
+
+
+def write_json(path: str | Path, data: dict) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(data, indent=2, sort_keys=False, allow_nan=False) + "\n",
+                    encoding="utf-8")
+    return path

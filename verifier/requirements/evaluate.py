@@ -1,0 +1,151 @@
+"""Evaluate the requirements of a file on the signals of one run (simulated or logged).
+
+Signals arrive in the unit of their source (the FMU's declared unit, a CSV's declared
+unit); each is converted to the unit the requirement was bound to, the operator of
+:mod:`verifier.requirements.checks` runs, and the margin is expressed in the requirement's
+own unit (the unit its tolerance or bound was written in: cm, deg, rpm).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..units import ureg
+from . import checks
+from .loader import Requirement, RequirementFile
+
+
+@dataclass
+class RequirementResult:
+    """Verdict of one requirement on one run; margin and plot arrays in ``unit``."""
+
+    id: str
+    text: str
+    source: str
+    check: str
+    signal: str
+    reference: str | None
+    passed: bool
+    margin: float | None
+    unit: str
+    worst_time: float | None
+    message: str
+    line: int | None = None
+    plot: dict = field(default_factory=dict, repr=False)
+    details: dict = field(default_factory=dict)
+
+    def to_dict(self) -> dict:
+        return {"id": self.id, "text": self.text, "source": self.source, "check": self.check,
+                "signal": self.signal, "reference": self.reference, "passed": self.passed,
+                "margin": _num(self.margin), "unit": self.unit,
+                "worst_time": _num(self.worst_time), "message": self.message,
+                "line": self.line, "details": {k: _num(v) if isinstance(v, float) else v
+                                               for k, v in self.details.items()}}
+
+    def margin_text(self) -> str:
+        if self.margin is None:
+            return "—"
+        return f"{self.margin:+.4g} {self.unit}".rstrip()
+
+
+def _num(x):
+    if x is None:
+        return None
+    x = float(x)
+    return x if np.isfinite(x) else (None if np.isnan(x) else (1e308 if x > 0 else -1e308))
+
+
+def _values_in(signal, unit: str) -> np.ndarray:
+    """The signal's values in ``unit`` (pint text; '' = dimensionless)."""
+    values = np.asarray(signal.values, dtype=float)
+    src = getattr(signal, "unit", "") or ""
+    if _norm(src) == _norm(unit):
+        return values
+    from .signals import fmi_unit_to_pint
+    scale = ureg.Quantity(1.0, fmi_unit_to_pint(src) or "dimensionless").to(
+        unit or "dimensionless").magnitude
+    return values * scale
+
+
+def _norm(u: str) -> str:
+    return (u or "").replace(" ", "")
+
+
+def evaluate_requirement(req: Requirement, signals: dict, events=(), *, start: float,
+                         stop: float, step: float, status: str = "ok") -> RequirementResult:
+    """Run the requirement's operator on ``signals`` (name -> object with ``t``, ``values``,
+    ``unit``). ``start``/``stop`` [s] are the run's; a run that ended before the end of the
+    window (the robot fell, an FMU failed) fails the requirement with no margin."""
+    p = req.params
+    t_from = p.get("from", start)
+    t_until = p.get("until", stop)
+    sig = signals.get(req.signal)
+    base = dict(id=req.id, text=req.text, source=req.source, check=req.check, signal=req.signal,
+                reference=req.reference, unit=req.unit, line=req.line)
+    if sig is None:
+        return RequirementResult(**base, passed=False, margin=None, worst_time=None,
+                                 message=f"signal '{req.signal}' is not in the run's data")
+    t = np.asarray(sig.t, dtype=float)
+    y = _values_in(sig, req.signal_unit)
+    window = dict(start=t_from, stop=t_until)
+    if req.check == "tracks":
+        ref = signals.get(req.reference)
+        if ref is None:
+            return RequirementResult(**base, passed=False, margin=None, worst_time=None,
+                                     message=f"signal '{req.reference}' is not in the run's data")
+        r = _values_in(ref, req.signal_unit)
+        res = checks.tracks(t, y, np.asarray(ref.t, float), r, tolerance=p["tolerance"],
+                            lag=p["lag"], **window)
+    elif req.check == "no_event":
+        name = req.signal.rpartition(".")[2]
+        res = checks.no_event(t, np.asarray(sig.values), events=events, name=name, **window)
+    else:
+        bound = {k: p[k] for k in ("below", "above", "target", "band") if k in p}
+        if req.check == "always":
+            res = checks.always(t, y, absolute=p["abs"], **bound, **window)
+        elif req.check == "never":
+            res = checks.never(t, y, absolute=p["abs"], **bound, **window)
+        elif req.check == "settles":
+            res = checks.settles(t, y, within=p["within"], hold=p.get("hold"),
+                                 absolute=p["abs"], **bound, **window)
+        else:
+            res = checks.eventually(t, y, within=p["within"], hold=p.get("hold", 0.0),
+                                    absolute=p["abs"], **bound, **window)
+    passed, margin, message = res.passed, req.margin_in_unit(res.margin), res.message
+    t_end = float(t[-1]) if len(t) else start
+    if t_end < t_until - 0.5 * step:
+        # the data stop short of the window: the requirement cannot be shown to hold there
+        why = f" ({status})" if status and status != "ok" else ""
+        if req.check != "no_event" or res.passed:
+            message = (f"the run ended at t = {t_end:.4f} s{why}, before the end of the window "
+                       f"at {t_until:g} s")
+        passed, margin = False, None
+    plot = _plot_in_unit(res.plot, req)
+    details = {k: (req.margin_in_unit(v) if k in ("max_distance", "distance_at_worst",
+                                                  "worst_value") else v)
+               for k, v in res.details.items()}
+    return RequirementResult(**base, passed=bool(passed), margin=margin,
+                             worst_time=res.worst_time, message=message, plot=plot,
+                             details=details)
+
+
+def _plot_in_unit(plot: dict, req: Requirement) -> dict:
+    out: dict[str, Any] = {}
+    for key, value in plot.items():
+        if key in ("y", "reference", "lower", "upper") and req.check != "no_event":
+            out[key] = req.value_in_unit(np.asarray(value, dtype=float))
+        else:
+            out[key] = value
+    return out
+
+
+def evaluate_run(rf: RequirementFile, signals: dict, events=(), *, status: str = "ok",
+                 only: list[str] | None = None) -> list[RequirementResult]:
+    """Every requirement of ``rf`` (or the ids in ``only``) on one run's signals."""
+    sc = rf.scenario
+    return [evaluate_requirement(r, signals, events, start=sc.start, stop=sc.stop,
+                                 step=sc.step, status=status)
+            for r in rf.requirements if only is None or r.id in only]

@@ -1,0 +1,556 @@
+"""Load a requirement file: schema, units, scenario, sweep and search, with file:line errors.
+
+Loading has two stages because a quantity's target unit is the unit of the signal it
+bounds, which only the FMUs (or the log) know:
+
+1. :func:`load_requirement_file` checks the structure against the JSON Schema, parses the
+   scenario block with :func:`verifier.scenario.parse_scenario`, converts every time
+   (lag, within, hold, windows) to seconds and checks it against the run, and checks that
+   every other quantity is a quantity;
+2. :meth:`RequirementFile.bind` looks every signal up in a :class:`SignalCatalog`
+   (did-you-mean on a miss) and converts bounds and tolerances to the signal's unit; a
+   quantity of the wrong dimension (``10 cm`` against ``plant.theta``) is an error there.
+
+Format (see ``requirements/*.yaml`` for complete files)::
+
+    id: sine_tracking
+    title: Sine setpoint tracking
+    source: paper §II
+    scenario: {duration: 30 s, setpoint: {kind: sine, amplitude: 0.5 m, period: 15 s}}
+    requirements:
+      - id: track
+        text: follows the setpoint within ±10 cm with a time tolerance of 1 s
+        source: paper §II
+        tracks: {signal: plant.x_t, reference: scenario.x_ref, tolerance: 10 cm, lag: 1 s}
+      - id: wheel-speed
+        text: wheel speed at the gearbox output never exceeds 110 rpm
+        always: {signal: plant.wheel_speed_rpm, abs: true, below: 110 rpm}
+"""
+
+from __future__ import annotations
+
+import copy
+import itertools
+import math
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+import pint
+
+from ..errors import InputError
+from ..scenario import SETPOINT_KINDS, STATE_UNITS, Scenario, parse_scenario
+from ..units import UnitParseError, parse_quantity, ureg
+from ..yamlfile import Node, load_yaml_text
+from .schema import CHECKS, precheck_requirements, validate
+from .signals import SignalCatalog, SignalInfo, fmi_unit_to_pint
+
+#: check keys that are times (seconds) rather than values of the signal
+_TIME_KEYS = ("lag", "within", "hold", "from", "until")
+#: check keys that are values in the signal's unit
+_VALUE_KEYS = ("tolerance", "below", "above", "target", "band")
+#: which key gives a requirement its display unit (for margins), by check
+_DISPLAY_KEY = {"tracks": ("tolerance",), "always": ("below", "above", "band"),
+                "never": ("above", "below"), "settles": ("band", "below", "above"),
+                "eventually": ("band", "below", "above"), "no_event": ()}
+
+
+@dataclass
+class Quantity:
+    """A quantity as written (``"10 cm"``) and where: converted on demand."""
+
+    text: Any
+    path: str
+    node: Node = field(repr=False, compare=False)
+
+    def to(self, unit: str, what: str = "") -> float:
+        try:
+            value = parse_quantity(self.text, unit)
+        except UnitParseError as exc:
+            msg = str(exc)
+            if what:
+                msg += f" for {what}"
+            raise self.node.error(self.path, msg) from None
+        if not math.isfinite(value):
+            raise self.node.error(self.path, f"must be finite, got {self.text!r}")
+        return value
+
+    @property
+    def unit(self) -> str:
+        """The unit as the user wrote it, short form (``cm``, ``deg``, ``rpm``)."""
+        return display_unit(self.text)
+
+    def check_quantity(self):
+        """Raise unless the text is a number with a (known) unit."""
+        try:
+            q = ureg.Quantity(str(self.text).strip())
+        except Exception as exc:
+            raise self.node.error(self.path, _pint_message(self.text, exc)) from None
+        if not isinstance(q, pint.Quantity) or q.unitless:
+            raise self.node.error(self.path, f"missing unit in '{self.text}' (e.g. '10 cm')")
+        if not math.isfinite(q.magnitude):
+            raise self.node.error(self.path, f"must be finite, got {self.text!r}")
+
+
+def _pint_message(text, exc) -> str:
+    if isinstance(exc, pint.errors.UndefinedUnitError):
+        return f"unknown unit in '{text}': {exc}"
+    return f"not a quantity: '{text}' (write e.g. '10 cm')"
+
+
+def display_unit(text) -> str:
+    q = ureg.Quantity(str(text).strip())
+    unit = f"{q.units:~}"
+    return unit.replace(" / ", "/").replace(" * ", "*").replace(" ** ", "^") or "1"
+
+
+@dataclass
+class Requirement:
+    """One requirement of a file. ``params`` are SI after :meth:`RequirementFile.bind`."""
+
+    id: str
+    text: str
+    source: str
+    check: str
+    signal: str
+    reference: str | None
+    raw: dict[str, Any]
+    file: str
+    line: int | None
+    path: str
+    params: dict[str, Any] = field(default_factory=dict)
+    unit: str = ""               #: display unit of margins (the requirement's own unit)
+    signal_unit: str = ""        #: SI unit of the signal (pint text)
+    signal_info: SignalInfo | None = None
+
+    def margin_in_unit(self, margin_si: float | None) -> float | None:
+        """A margin in the signal's SI unit expressed in the requirement's unit."""
+        if margin_si is None or not self.unit or self.unit == "1":
+            return margin_si
+        scale = ureg.Quantity(1.0, self.unit).to(self.signal_unit or "dimensionless").magnitude
+        return margin_si / scale
+
+    def value_in_unit(self, value_si: float) -> float:
+        """A value of the signal (SI) in the requirement's unit (for plots)."""
+        return self.margin_in_unit(value_si)
+
+
+@dataclass
+class Axis:
+    """One swept scenario parameter: dotted ``path`` in the scenario block, values as
+    quantity text in the unit the file used (``"5 deg"``) and in SI."""
+
+    path: str
+    texts: list[Any]
+    values: list[float]
+    unit: str
+
+
+@dataclass
+class Search:
+    parameter: str
+    low: float
+    high: float
+    resolution: float
+    minimum: float
+    unit: str                    #: display unit (from 'minimum')
+    unit_text: str               #: unit used to write trial values back into the scenario
+    requirements: list[str] | None
+    text: str
+    source: str
+    line: int | None
+
+
+@dataclass
+class CsvLayout:
+    """How to read a CSV log: time column and signal columns with units."""
+
+    time_column: str
+    time_unit: str
+    columns: dict[str, tuple[str, str]]   #: signal -> (column, pint unit)
+    delimiter: str = ","
+
+
+@dataclass
+class RequirementFile:
+    path: str
+    id: str
+    title: str
+    source: str
+    description: str
+    scenario: Scenario
+    requirements: list[Requirement]
+    sweep: list[Axis]
+    search: Search | None
+    csv: CsvLayout | None
+    vehicle: Any                 #: None, a vehicle file path, or an override mapping
+    design: dict | None          #: design input overrides (raw, with units)
+    system: str | None           #: None = default closed loop, else .ssp path
+    text: str
+    node: Node = field(repr=False)
+    bound: bool = False
+
+    @property
+    def stem(self) -> str:
+        return Path(self.path).stem
+
+    def signals(self) -> list[str]:
+        out = []
+        for r in self.requirements:
+            for name in (r.signal, r.reference):
+                if name and name not in out:
+                    out.append(name)
+        return out
+
+    def bind(self, catalog: SignalCatalog) -> "RequirementFile":
+        """Resolve signals and convert values to each signal's unit (in place)."""
+        for req in self.requirements:
+            _bind(self.node, req, catalog, self.scenario)
+        self.bound = True
+        return self
+
+    def scenario_with(self, values: dict[str, Any]) -> Scenario:
+        """The file's scenario with dotted ``path -> quantity text`` replacements."""
+        return scenario_with(self.node, values, self.text)
+
+
+# --------------------------------------------------------------------------------------
+
+
+def load_requirement_file(path: str | Path) -> RequirementFile:
+    """Load and check a requirement file (stage 1). Raises InputError with file:line."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(f"cannot read file: {getattr(exc, 'strerror', None) or exc}",
+                         file=str(path)) from None
+    return requirement_file_from_text(text, str(path))
+
+
+def requirement_file_from_text(text: str, file: str = "<requirements>") -> RequirementFile:
+    node = load_yaml_text(text, file)
+    precheck_requirements(node)
+    validate(node)
+    doc = node.value
+    scenario = replace(parse_scenario(node, "scenario"), text=text)
+    reqs = [_requirement(node, i, item, scenario) for i, item in enumerate(doc["requirements"])]
+    sweep = _sweep(node, doc.get("sweep"), scenario) if "sweep" in doc else []
+    ids = [r.id for r in reqs]
+    search = _search(node, doc["search"], scenario, ids) if "search" in doc else None
+    csv = _csv(node, doc["csv"]) if "csv" in doc else None
+    system = doc.get("system")
+    if system in (None, "default"):
+        system = None
+    else:
+        p = (Path(file).parent / system)
+        if not p.exists():
+            raise node.error("system", f"system file not found: {p}")
+        system = str(p)
+    vehicle = doc.get("vehicle")
+    if isinstance(vehicle, str):
+        p = Path(file).parent / vehicle
+        if not p.exists():
+            raise node.error("vehicle", f"vehicle file not found: {p}")
+        vehicle = str(p)
+    if vehicle is not None:
+        _check_vehicle(node, vehicle)
+    design = doc.get("design")
+    if design is not None:
+        from ..design.inputs import design_inputs_from_mapping
+        design_inputs_from_mapping(design, node=node, path="design")
+    return RequirementFile(path=file, id=doc["id"], title=doc["title"],
+                           source=doc.get("source", ""), description=doc.get("description", ""),
+                           scenario=scenario, requirements=reqs, sweep=sweep, search=search,
+                           csv=csv, vehicle=vehicle, design=design, system=system, text=text,
+                           node=node)
+
+
+def _check_vehicle(node: Node, vehicle):
+    vehicle_from_overrides(vehicle, node)
+
+
+def vehicle_from_overrides(vehicle, node: Node | None = None):
+    """A :class:`verifier.vehicle.Vehicle` from a path or an override mapping of the nominal
+    vehicle file (sections as in ``verifier/data/vehicle.yaml``)."""
+    from importlib import resources
+
+    from ..vehicle import DEFAULT_VEHICLE, load_vehicle, vehicle_from_node
+    if vehicle is None:
+        return load_vehicle()
+    if isinstance(vehicle, str):
+        return load_vehicle(vehicle)
+    base_text = resources.files("verifier").joinpath("data", DEFAULT_VEHICLE).read_text("utf-8")
+    base = load_yaml_text(base_text, f"<builtin {DEFAULT_VEHICLE}>")
+    merged = copy.deepcopy(base.value)
+    lines = {}
+    for section, entries in vehicle.items():
+        if not isinstance(entries, dict) or section not in merged:
+            merged[section] = entries
+        else:
+            merged[section].update(entries)
+    if node is not None:
+        lines = {k[len("vehicle."):]: v for k, v in node.lines.items() if k.startswith("vehicle.")}
+        lines[""] = node.line("vehicle")
+    return vehicle_from_node(Node(merged, node.file if node else "<vehicle>", lines))
+
+
+def _time(node: Node, path: str, raw) -> float:
+    return Quantity(raw, path, node).to("s", "a time")
+
+
+def _requirement(node: Node, i: int, item: dict, scenario: Scenario) -> Requirement:
+    path = f"requirements.{i}"
+    check = next(k for k in item if k in CHECKS)
+    body = item[check]
+    cpath = f"{path}.{check}"
+    params: dict[str, Any] = {}
+    for key in _TIME_KEYS:
+        if key in body:
+            params[key] = _time(node, f"{cpath}.{key}", body[key])
+    for key in _VALUE_KEYS:
+        if key in body:
+            Quantity(body[key], f"{cpath}.{key}", node).check_quantity()
+    # times against the run
+    t0, t1 = scenario.start, scenario.stop
+    start = params.get("from", t0)
+    stop = params.get("until", t1)
+    if "from" in params and not t0 - 1e-9 <= start <= t1 + 1e-9:
+        raise node.error(f"{cpath}.from", f"window start {start:g} s is outside the run "
+                         f"[{t0:g} s, {t1:g} s]")
+    if "until" in params and not t0 - 1e-9 <= stop <= t1 + 1e-9:
+        raise node.error(f"{cpath}.until", f"window end {stop:g} s is outside the run "
+                         f"[{t0:g} s, {t1:g} s]")
+    if stop <= start:
+        raise node.error(f"{cpath}.until", f"window end {stop:g} s is not after its start "
+                         f"{start:g} s")
+    for key in ("lag", "within", "hold"):
+        if key in params:
+            if params[key] < 0:
+                raise node.error(f"{cpath}.{key}", f"{key} must not be negative, got "
+                                 f"{body[key]!r}")
+            if params[key] > stop - start + 1e-9:
+                raise node.error(f"{cpath}.{key}", f"{key} {body[key]} is longer than the "
+                                 f"window of the run ({stop - start:g} s)")
+    if check in ("settles", "eventually") and "hold" in params and \
+            params.get("within", 0) + params["hold"] > stop - start + 1e-9:
+        raise node.error(f"{cpath}.hold", f"within + hold ({params['within'] + params['hold']:g}"
+                         f" s) is longer than the window ({stop - start:g} s)")
+    if body.get("abs") and ("target" in body or "band" in body):
+        raise node.error(f"{cpath}.abs", "'abs' applies to 'below'/'above' bounds, not to a "
+                         "target band")
+    if ("target" in body) != ("band" in body):
+        raise node.error(cpath, "a band needs both 'target' and 'band'")
+    if ("target" in body) and ("below" in body or "above" in body):
+        raise node.error(cpath, "give either a target band or below/above bounds, not both")
+    return Requirement(id=item["id"], text=item["text"], source=item.get("source", ""),
+                       check=check, signal=body["signal"], reference=body.get("reference"),
+                       raw=dict(body), file=node.file, line=node.line(path), path=cpath,
+                       params=params)
+
+
+def _bind(node: Node, req: Requirement, catalog: SignalCatalog, scenario: Scenario):
+    err = lambda sub: (lambda msg: node.error(f"{req.path}.{sub}", msg))  # noqa: E731
+    info = catalog.lookup(req.signal, err("signal"))
+    if req.check == "no_event":
+        if info.type == "Real":
+            raise node.error(f"{req.path}.signal", f"no_event needs a Boolean signal; "
+                             f"'{req.signal}' is Real (use 'never' with a bound)")
+    elif info.type == "Boolean":
+        raise node.error(f"{req.path}.signal", f"'{req.signal}' is Boolean: use 'no_event'")
+    unit = info.unit
+    req.signal_info = info
+    req.signal_unit = unit
+    if req.reference is not None:
+        rinfo = catalog.lookup(req.reference, err("reference"))
+        if not _same_dim(rinfo.unit, unit):
+            raise node.error(f"{req.path}.reference", f"reference '{req.reference}' is in "
+                             f"{rinfo.unit or '1'}, signal '{req.signal}' in {unit or '1'}: "
+                             "different dimensions")
+        req.params["reference_unit"] = rinfo.unit
+    what = f"{req.signal} [{unit or '1'}]"
+    for key in _VALUE_KEYS:
+        if key in req.raw:
+            req.params[key] = Quantity(req.raw[key], f"{req.path}.{key}", node).to(unit or "", what)
+    for key in ("tolerance", "band"):
+        if key in req.params and req.params[key] < 0:
+            raise node.error(f"{req.path}.{key}", f"{key} must not be negative, got "
+                             f"{req.raw[key]!r}")
+    if req.raw.get("abs") and "below" in req.params and req.params["below"] < 0:
+        raise node.error(f"{req.path}.below", "a bound on |signal| below a negative value "
+                         "can never hold")
+    if "below" in req.params and "above" in req.params and req.check != "never" and \
+            req.params["above"] > req.params["below"]:
+        raise node.error(f"{req.path}.above", f"empty region: above {req.raw['above']} is "
+                         f"greater than below {req.raw['below']}")
+    req.params["abs"] = bool(req.raw.get("abs", False))
+    req.unit = next((Quantity(req.raw[k], "", node).unit for k in _DISPLAY_KEY[req.check]
+                     if k in req.raw), "")
+    if not req.unit and req.check != "no_event":
+        req.unit = unit
+
+
+def _same_dim(a: str, b: str) -> bool:
+    return ureg.parse_units(a or "").dimensionality == ureg.parse_units(b or "").dimensionality
+
+
+# --------------------------------------------------------------------------------------
+# sweep and search
+
+
+def parameter_unit(node: Node, path: str, parameter: str, scenario: Scenario) -> str | None:
+    """SI unit of a sweepable scenario path; ``None`` for an integer (seed)."""
+    head, _, rest = parameter.partition(".")
+    if head == "initial_state" and rest in STATE_UNITS:
+        return STATE_UNITS[rest]
+    if head == "push" and rest in ("time", "force", "duration"):
+        if scenario.push is None:
+            raise node.error(path, f"'{parameter}' needs a 'push' block in the scenario")
+        return {"time": "s", "force": "N", "duration": "s"}[rest]
+    if head == "setpoint":
+        spec = SETPOINT_KINDS.get(scenario.setpoint.kind, {})
+        if rest in spec:
+            return spec[rest][0]
+        raise node.error(path, f"setpoint kind '{scenario.setpoint.kind}' has no '{rest}' "
+                         f"(one of {', '.join(spec) or 'none'})")
+    if head == "seed" and not rest:
+        return None
+    if head == "parameters" and "." in rest:
+        return ""   # unit checked by the master against the FMU
+    if head in ("duration", "step") and not rest:
+        return "s"
+    raise node.error(path, f"cannot sweep '{parameter}': use initial_state.<x_t|theta|x_t_dot|"
+                     "theta_dot>, push.<time|force|duration>, setpoint.<parameter>, seed or "
+                     "parameters.<component.variable>")
+
+
+def _sweep(node: Node, block: dict, scenario: Scenario) -> list[Axis]:
+    axes = []
+    for key, spec in block.items():
+        path = f"sweep.{key}"
+        unit = parameter_unit(node, path, key, scenario)
+        if unit is None:  # seed: integers
+            vals = list(range(int(spec["from"]), int(spec["to"]) + 1, int(spec["step"]))) \
+                if isinstance(spec, dict) else spec
+            if not all(isinstance(v, int) and not isinstance(v, bool) and v >= 0 for v in vals):
+                raise node.error(path, "seeds are non-negative integers")
+            axes.append(Axis(key, list(vals), [float(v) for v in vals], ""))
+            continue
+        if isinstance(spec, list):
+            texts, values = [], []
+            for j, raw in enumerate(spec):
+                q = Quantity(raw, f"{path}.{j}", node)
+                if unit == "":
+                    q.check_quantity()
+                    values.append(float(ureg.Quantity(raw).to_base_units().magnitude))
+                else:
+                    values.append(q.to(unit))
+                texts.append(raw)
+            shown = display_unit(spec[0])
+        else:
+            qs = {k: Quantity(spec[k], f"{path}.{k}", node) for k in ("from", "to", "step")}
+            shown = qs["from"].unit
+            target = unit or _base_text(spec["from"])
+            a, b, h = (qs[k].to(target) for k in ("from", "to", "step"))
+            if h <= 0:
+                raise node.error(f"{path}.step", "step must be positive")
+            if b < a:
+                raise node.error(f"{path}.to", "'to' is below 'from'")
+            n = int(math.floor((b - a) / h + 1e-9))
+            if n > 1000:
+                raise node.error(f"{path}.step", f"{n + 1} points: too many (at most 1001)")
+            scale = ureg.Quantity(1.0, shown).to(target).magnitude
+            values = [a + k * h for k in range(n + 1)]
+            texts = [f"{v / scale:.12g} {shown}" for v in values]
+        axes.append(Axis(key, texts, values, shown))
+    # every point must parse: try the first and last
+    for combo in (tuple(a.texts[0] for a in axes), tuple(a.texts[-1] for a in axes)):
+        scenario_with(node, dict(zip((a.path for a in axes), combo)))
+    return axes
+
+
+def _base_text(raw) -> str:
+    return str(ureg.Quantity(str(raw)).to_base_units().units)
+
+
+def sweep_points(axes: list[Axis]) -> list[dict[str, Any]]:
+    """Cartesian grid of the axes: list of ``{path: quantity text}``."""
+    return [dict(zip((a.path for a in axes), combo))
+            for combo in itertools.product(*(a.texts for a in axes))]
+
+
+def _search(node: Node, block: dict, scenario: Scenario, ids: list[str]) -> Search:
+    param = block["parameter"]
+    unit = parameter_unit(node, "search.parameter", param, scenario)
+    if unit is None:
+        raise node.error("search.parameter", "cannot search over the seed")
+    qs = {k: Quantity(block[k], f"search.{k}", node) for k in ("from", "to", "resolution",
+                                                               "minimum")}
+    target = unit or _base_text(block["minimum"])
+    low, high, res, minimum = (qs[k].to(target) for k in ("from", "to", "resolution", "minimum"))
+    if high <= low:
+        raise node.error("search.to", "'to' must be above 'from'")
+    if res <= 0:
+        raise node.error("search.resolution", "resolution must be positive")
+    if res > high - low:
+        raise node.error("search.resolution", "resolution is wider than the search range")
+    if not low <= minimum <= high:
+        raise node.error("search.minimum", f"minimum {block['minimum']} is outside the search "
+                         f"range [{block['from']}, {block['to']}]")
+    subset = block.get("requirements")
+    if subset is not None:
+        for j, rid in enumerate(subset):
+            if rid not in ids:
+                from ..scenario import did_you_mean
+                raise node.error(f"search.requirements.{j}", f"unknown requirement id "
+                                 f"'{rid}'{did_you_mean(rid, ids)}")
+    shown = qs["minimum"].unit
+    # every trial value must parse in the scenario
+    scenario_with(node, {param: block["to"]})
+    return Search(parameter=param, low=low, high=high, resolution=res, minimum=minimum,
+                  unit=shown, unit_text=shown, requirements=subset,
+                  text=block.get("text", ""), source=block.get("source", ""),
+                  line=node.line("search"))
+
+
+def _csv(node: Node, block: dict) -> CsvLayout:
+    def column(path, name, spec):
+        col, unit = (name, spec) if isinstance(spec, str) else (spec.get("column", name),
+                                                                 spec["unit"])
+        try:
+            unit = fmi_unit_to_pint(unit) if unit not in ("1", "") else ""
+            ureg.parse_units(unit)
+        except Exception:
+            raise node.error(path, f"unknown unit '{unit}'") from None
+        return col, unit
+    tcol, tunit = column("csv.time", "time", block["time"])
+    if ureg.parse_units(tunit).dimensionality != ureg.parse_units("s").dimensionality:
+        raise node.error("csv.time", f"the time column's unit must be a time, got '{tunit}'")
+    cols = {}
+    for name, spec in block["signals"].items():
+        if name.count(".") != 1:
+            raise node.error(f"csv.signals.{name}", f"'{name}' is not a signal name "
+                             "'component.variable'")
+        cols[name] = column(f"csv.signals.{name}", name, spec)
+    return CsvLayout(tcol, tunit, cols, block.get("delimiter", ","))
+
+
+def scenario_with(node: Node, values: dict[str, Any], text: str | None = None) -> Scenario:
+    """Re-parse the scenario block of ``node`` with dotted-path replacements, so a swept
+    value goes through the same unit and range checks as a value written in the file."""
+    doc = copy.deepcopy(node.value)
+    block = doc.setdefault("scenario", {})
+    for path, value in values.items():
+        head, _, rest = path.partition(".")
+        if head == "parameters":
+            block.setdefault("parameters", {})[rest] = value
+        elif rest:
+            sub = block.setdefault(head, {})
+            if head == "setpoint" and not isinstance(sub, dict):
+                raise node.error("scenario.setpoint", "a constant setpoint written as a bare "
+                                 "quantity cannot be swept: write {kind: constant, value: ...}")
+            sub[rest] = value
+        else:
+            block[head] = value
+    scenario = parse_scenario(Node(doc, node.file, node.lines), "scenario")
+    return replace(scenario, text=text)

@@ -1,0 +1,325 @@
+"""Run a requirement file: the nominal scenario, its sweep points and its capability search.
+
+Each run is one closed-loop simulation through :func:`verifier.master.simulate`, logged to
+MCAP, then evaluated. Points of a sweep and trial values of a search run in parallel worker
+processes (``jobs``, default: all cores); each worker re-loads the file, so only paths and
+quantity texts cross the process boundary, and results do not depend on ``jobs``.
+
+The search is a parallel bisection: with J workers, each round evaluates J values evenly
+spaced inside the current bracket [last pass, first fail] and shrinks the bracket to the
+pair around the first failure, until it is no wider than the resolution. It assumes that
+the set of passing values is an interval starting at ``from`` (true of a tilt or a push
+that the controller either recovers or not); a pass found above a failure is recorded as
+``non_monotone`` in the result rather than hidden.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import inspect
+import os
+import re
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+
+from ..errors import InputError, ToolError
+from .evaluate import RequirementResult, evaluate_requirement
+from .loader import RequirementFile, load_requirement_file, sweep_points
+
+
+@dataclass
+class RunOutcome:
+    """One run and its verdicts. ``values`` are the scenario replacements of the point."""
+
+    name: str
+    values: dict[str, Any]
+    status: str
+    results: list[RequirementResult]
+    log: str | None = None
+    sha256: str | None = None
+    end_time: float | None = None
+    events: list[dict] = field(default_factory=list)
+    traces: dict = field(default_factory=dict, repr=False)   #: name -> (t, values) for plots
+    metadata_issues: list[str] = field(default_factory=list)
+
+    @property
+    def passed(self) -> bool:
+        return all(r.passed for r in self.results) and not self.metadata_issues
+
+    def to_dict(self) -> dict:
+        return {"name": self.name, "values": {k: str(v) for k, v in self.values.items()},
+                "status": self.status, "passed": self.passed, "log": self.log,
+                "sha256": self.sha256, "end_time": self.end_time, "events": self.events,
+                "metadata_issues": self.metadata_issues,
+                "requirements": [r.to_dict() for r in self.results]}
+
+
+@dataclass
+class SearchOutcome:
+    parameter: str
+    unit: str
+    minimum: float            #: in ``unit``
+    resolution: float
+    found: float | None       #: largest passing value, in ``unit``; None if 'from' fails
+    first_fail: float | None  #: smallest failing value seen above ``found``
+    passed: bool
+    evaluations: list[dict]   #: {value, passed, status, margins{id: margin}, log}
+    non_monotone: bool = False
+    text: str = ""
+    source: str = ""
+
+    def to_dict(self) -> dict:
+        return dict(self.__dict__)
+
+
+def sha256_of(path: str | Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def default_jobs() -> int:
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - not Linux
+        return os.cpu_count() or 1
+
+
+# --------------------------------------------------------------------------------------
+# one run
+
+
+def simulate_scenario(rf: RequirementFile, scenario, log_path: str | None):
+    """Call the master with the file's system, vehicle and design overrides."""
+    try:
+        from .. import master
+    except ImportError as exc:
+        raise ToolError(f"the co-simulation master is not available: {exc}") from None
+    kwargs: dict[str, Any] = {"log": log_path}
+    params = inspect.signature(master.simulate).parameters
+    if rf.system is not None:
+        kwargs["ssp"] = rf.system
+    if rf.vehicle is not None:
+        if "vehicle" not in params:
+            raise InputError("vehicle overrides are not supported by this master",
+                             file=rf.path, line=rf.node.line("vehicle"), field="vehicle")
+        from .loader import vehicle_from_overrides
+        kwargs["vehicle"] = vehicle_from_overrides(rf.vehicle, rf.node)
+    if rf.design is not None:
+        if "design" not in params:
+            raise InputError("design overrides are not supported by this master",
+                             file=rf.path, line=rf.node.line("design"), field="design")
+        from ..design import design_controller
+        from ..design.inputs import design_inputs_from_mapping
+        from .loader import vehicle_from_overrides
+        vehicle = kwargs.get("vehicle") or vehicle_from_overrides(None)
+        kwargs["design"] = design_controller(vehicle, design_inputs_from_mapping(
+            rf.design, node=rf.node, path="design"))
+    return master.simulate(scenario, **kwargs)
+
+
+def _event_dicts(events) -> list[dict]:
+    out = []
+    for e in events or ():
+        if isinstance(e, dict):
+            out.append({"time": e.get("time", e.get("t")), "kind": e.get("kind", e.get("name")),
+                        "message": e.get("message", "")})
+        else:
+            out.append({"time": getattr(e, "time", None), "kind": getattr(e, "kind", ""),
+                        "message": getattr(e, "message", "")})
+    return out
+
+
+def evaluate_signals(rf: RequirementFile, scenario, signals: dict, events, status: str,
+                     only: list[str] | None = None, keep_plots: bool = True
+                     ) -> list[RequirementResult]:
+    ev = _event_dicts(events)
+    results = []
+    for req in rf.requirements:
+        if only is not None and req.id not in only:
+            continue
+        res = evaluate_requirement(req, signals, ev, start=scenario.start, stop=scenario.stop,
+                                   step=scenario.step, status=status)
+        if not keep_plots:
+            res.plot = {}
+        results.append(res)
+    return results
+
+
+def _status_text(status) -> str:
+    return str(getattr(status, "value", status) or "ok")
+
+
+def run_point(rf: RequirementFile, name: str, values: dict, log_path: str | None, *,
+              only=None, keep_plots=True, traces: tuple[str, ...] = ()) -> RunOutcome:
+    """Simulate the file's scenario with ``values`` replaced and evaluate it."""
+    scenario = rf.scenario_with(values) if values else rf.scenario
+    if log_path:
+        Path(log_path).parent.mkdir(parents=True, exist_ok=True)
+    run = simulate_scenario(rf, scenario, log_path)
+    status = _status_text(getattr(run, "status", "ok"))
+    events = list(getattr(run, "events", []) or [])
+    results = evaluate_signals(rf, scenario, run.signals, events, status, only, keep_plots)
+    end = max((float(s.t[-1]) for s in run.signals.values() if len(s.t)), default=None)
+    out = RunOutcome(name=name, values=values, status=status, results=results,
+                     log=log_path, end_time=end, events=_event_dicts(events))
+    if log_path and Path(log_path).exists():
+        out.sha256 = sha256_of(log_path)
+    for sig in traces:
+        if sig in run.signals:
+            s = run.signals[sig]
+            out.traces[sig] = (np.asarray(s.t, float)[::10], np.asarray(s.values, float)[::10],
+                               s.unit)
+    return out
+
+
+def _worker(args) -> RunOutcome:
+    path, name, values, log_path, only, keep_plots, traces = args
+    rf = load_requirement_file(path)
+    from .signals import default_catalog
+    rf.bind(default_catalog(rf.system))
+    return run_point(rf, name, values, log_path, only=only, keep_plots=keep_plots,
+                     traces=traces)
+
+
+def _run_many(tasks: list[tuple], jobs: int, progress: Callable | None) -> list[RunOutcome]:
+    """Run worker tasks, in processes when jobs > 1; results in task order."""
+    results: list[RunOutcome | None] = [None] * len(tasks)
+    if jobs <= 1 or len(tasks) == 1:
+        for i, task in enumerate(tasks):
+            results[i] = _worker(task)
+            if progress:
+                progress(results[i])
+        return results  # type: ignore[return-value]
+    import multiprocessing as mp
+    ctx = mp.get_context("spawn" if os.name != "posix" else "fork")
+    with ProcessPoolExecutor(max_workers=min(jobs, len(tasks)), mp_context=ctx) as pool:
+        futures = [pool.submit(_worker, t) for t in tasks]
+        for i, fut in enumerate(futures):
+            results[i] = fut.result()
+            if progress:
+                progress(results[i])
+    return results  # type: ignore[return-value]
+
+
+def _slug(values: dict) -> str:
+    text = "_".join(f"{k.rpartition('.')[2]}={v}" for k, v in values.items())
+    return re.sub(r"[^A-Za-z0-9=._-]+", "", text.replace(" ", ""))
+
+
+# --------------------------------------------------------------------------------------
+# the whole file
+
+
+@dataclass
+class FileOutcome:
+    rf: RequirementFile
+    nominal: RunOutcome
+    sweep: list[RunOutcome]
+    search: SearchOutcome | None
+
+    @property
+    def passed(self) -> bool:
+        return (self.nominal.passed and all(p.passed for p in self.sweep)
+                and (self.search is None or self.search.passed))
+
+
+def trace_signals(rf: RequirementFile) -> tuple[str, ...]:
+    """Signals kept (decimated) from sweep points for the report's overlay plot."""
+    return tuple(rf.signals()[:2])
+
+
+def run_file(rf: RequirementFile, out_dir: str | Path, *, jobs: int | None = None,
+             progress: Callable[[str], None] | None = None) -> FileOutcome:
+    """Nominal run, sweep points and search of a bound requirement file; logs under
+    ``out_dir/runs/``."""
+    jobs = jobs or default_jobs()
+    runs = Path(out_dir) / "runs"
+    say = progress or (lambda msg: None)
+    traces = trace_signals(rf)
+
+    def task(name, values, only=None, keep=True):
+        return (rf.path, name, values, str(runs / f"{name}.mcap"), only, keep, traces)
+
+    points = sweep_points(rf.sweep) if rf.sweep else []
+    tasks = [task("nominal", {})]
+    tasks += [task(f"sweep-{i:03d}-{_slug(v)}", v) for i, v in enumerate(points)]
+    total = len(tasks)
+    done = [0]
+
+    def tick(outcome: RunOutcome):
+        done[0] += 1
+        verdict = "pass" if outcome.passed else "FAIL"
+        say(f"[{done[0]}/{total}] {rf.stem}: {outcome.name} {verdict}")
+
+    outcomes = _run_many(tasks, jobs, tick)
+    search = run_search(rf, runs, jobs=jobs, progress=say) if rf.search else None
+    return FileOutcome(rf, outcomes[0], outcomes[1:], search)
+
+
+def run_search(rf: RequirementFile, runs_dir: Path, *, jobs: int,
+               progress: Callable[[str], None] | None = None) -> SearchOutcome:
+    s = rf.search
+    assert s is not None
+    from ..units import ureg
+    scale = ureg.Quantity(1.0, s.unit_text).to_base_units().magnitude \
+        if s.unit_text not in ("", "1") else 1.0
+    # SI -> the unit the file used, for texts and reports
+    to_unit = (lambda x: x / scale)
+    say = progress or (lambda msg: None)
+    evaluations: dict[float, dict] = {}
+
+    def evaluate(values_si: list[float]):
+        fresh = [v for v in values_si if v not in evaluations]
+        tasks = []
+        for v in fresh:
+            text = f"{to_unit(v):.12g} {s.unit_text}"
+            name = f"search-{_slug({s.parameter: text})}"
+            tasks.append((rf.path, name, {s.parameter: text}, str(runs_dir / f"{name}.mcap"),
+                          s.requirements, False, ()))
+        for v, out in zip(fresh, _run_many(tasks, jobs, None)):
+            evaluations[v] = {"value": to_unit(v), "passed": out.passed, "status": out.status,
+                              "margins": {r.id: r.margin for r in out.results},
+                              "failed": [r.id for r in out.results if not r.passed],
+                              "log": out.log, "sha256": out.sha256}
+            say(f"search {s.parameter} = {to_unit(v):.6g} {s.unit}: "
+                f"{'pass' if out.passed else 'FAIL'}")
+        return [evaluations[v]["passed"] for v in values_si]
+
+    lo, hi = s.low, s.high
+    ok_lo, ok_hi = evaluate([lo, hi])
+    non_monotone = False
+    if not ok_lo:
+        found, first_fail = None, lo
+    elif ok_hi:
+        found, first_fail = hi, None
+    else:
+        while hi - lo > s.resolution * (1 + 1e-9):
+            n = max(1, jobs)
+            trial = [lo + (hi - lo) * (k + 1) / (n + 1) for k in range(n)]
+            verdicts = evaluate(trial)
+            new_lo, new_hi = lo, hi
+            for v, ok in zip(trial, verdicts):
+                if ok:
+                    new_lo = v
+                else:
+                    new_hi = v
+                    break
+            if any(ok for v, ok in zip(trial, verdicts) if v > new_hi):
+                non_monotone = True
+            lo, hi = new_lo, new_hi
+        found, first_fail = lo, hi
+    passed = found is not None and found >= s.minimum - 1e-12
+    return SearchOutcome(parameter=s.parameter, unit=s.unit, minimum=to_unit(s.minimum),
+                         resolution=to_unit(s.resolution),
+                         found=None if found is None else to_unit(found),
+                         first_fail=None if first_fail is None else to_unit(first_fail),
+                         passed=bool(passed),
+                         evaluations=[evaluations[v] for v in sorted(evaluations)],
+                         non_monotone=non_monotone, text=s.text, source=s.source)

@@ -1,0 +1,201 @@
+"""Which signals exist and in which unit: read from the FMUs' ``modelDescription.xml``.
+
+A requirement names ``component.variable`` (``plant.x_t``); the component is the instance
+name in the SSP, the variable a ScalarVariable of that component's FMU, and its unit the
+FMU's declared unit. A catalogue can also come from a log (its channel schemas) or from the
+``csv:`` block of a requirement file.
+"""
+
+from __future__ import annotations
+
+import difflib
+import io
+import re
+import xml.etree.ElementTree as ET
+import zipfile
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..errors import InputError, ToolError
+from ..units import ureg
+
+#: FMI unit names whose spelling pint does not read as is
+_FMI_ALIASES = {"1": "", "-": "", "N.m": "N*m", "N.m.s/rad": "N*m*s/rad", "kg.m2": "kg*m^2",
+                "degC": "degC", "LSB": "LSB"}
+
+
+@dataclass(frozen=True)
+class SignalInfo:
+    """One variable that can be named in a requirement. ``unit`` is pint-readable
+    (``""`` for dimensionless); ``type`` is Real, Integer or Boolean."""
+
+    name: str
+    unit: str
+    type: str = "Real"
+    causality: str = "output"
+    description: str = ""
+
+
+def fmi_unit_to_pint(name: str | None) -> str:
+    """``"m/s2"`` -> ``"m/s^2"``, ``"N.m"`` -> ``"N*m"``; ``None`` -> ``""``."""
+    if not name:
+        return ""
+    if name in _FMI_ALIASES:
+        return _FMI_ALIASES[name]
+    text = re.sub(r"(?<=[A-Za-z])\.(?=[A-Za-z])", "*", name)
+    text = re.sub(r"(?<=[A-Za-z])(-?\d+)", r"^\1", text)
+    ureg.parse_units(text)  # raise early if pint cannot read it
+    return text
+
+
+class SignalCatalog:
+    """Name -> :class:`SignalInfo`, with a did-you-mean lookup for error messages."""
+
+    def __init__(self, signals: dict[str, SignalInfo] | None = None, origin: str = ""):
+        self.signals = dict(signals or {})
+        self.origin = origin
+
+    def __contains__(self, name: str) -> bool:
+        return name in self.signals
+
+    def __getitem__(self, name: str) -> SignalInfo:
+        return self.signals[name]
+
+    def __len__(self) -> int:
+        return len(self.signals)
+
+    def names(self) -> list[str]:
+        return sorted(self.signals)
+
+    def suggestion(self, name: str) -> str:
+        close = difflib.get_close_matches(name, self.names(), n=1, cutoff=0.6)
+        if not close:  # a misspelt component: try the variable part alone
+            var = name.rpartition(".")[2]
+            by_var = {n.rpartition(".")[2]: n for n in self.names()}
+            hit = difflib.get_close_matches(var, list(by_var), n=1, cutoff=0.7)
+            close = [by_var[hit[0]]] if hit else []
+        return f" (did you mean '{close[0]}'?)" if close else ""
+
+    def lookup(self, name: str, error) -> SignalInfo:
+        """The signal ``name``; ``error(msg)`` builds the exception when it is unknown."""
+        if name in self.signals:
+            return self.signals[name]
+        origin = f" in {self.origin}" if self.origin else ""
+        raise error(f"unknown signal '{name}'{origin}{self.suggestion(name)}")
+
+
+def variables_from_model_description(xml_text: bytes | str, component: str) -> dict[str, SignalInfo]:
+    """Every ScalarVariable of one FMU as ``component.name`` -> :class:`SignalInfo`."""
+    try:
+        root = ET.fromstring(xml_text)
+    except ET.ParseError as exc:
+        raise ToolError(f"modelDescription.xml of '{component}' is not valid XML: {exc}") from None
+    out: dict[str, SignalInfo] = {}
+    for sv in root.iter("ScalarVariable"):
+        typ, unit = "Real", None
+        for child in sv:
+            if child.tag in ("Real", "Integer", "Boolean", "String", "Enumeration"):
+                typ = child.tag
+                unit = child.get("unit") or child.get("declaredType")
+        if typ in ("String",):
+            continue
+        name = sv.get("name")
+        try:
+            unit_text = fmi_unit_to_pint(unit) if typ == "Real" else ""
+        except Exception:
+            try:
+                unit_text = _base_unit_text(root, unit)
+            except ToolError:  # e.g. a noise density per sqrt(Hz): not usable in a bound
+                unit_text = unit
+        out[f"{component}.{name}"] = SignalInfo(
+            name=f"{component}.{name}", unit=unit_text, type=typ,
+            causality=sv.get("causality", "local"), description=sv.get("description", ""))
+    return out
+
+
+def _base_unit_text(root, unit: str) -> str:
+    """Pint expression of an FMI unit from its <BaseUnit> exponents and factor."""
+    for u in root.iter("Unit"):
+        if u.get("name") != unit:
+            continue
+        base = u.find("BaseUnit")
+        if base is None:
+            break
+        parts = [f"{float(base.get('factor', 1.0))!r}"]
+        for key in ("kg", "m", "s", "A", "K", "mol", "cd", "rad"):
+            exp = int(base.get(key, 0))
+            if exp:
+                parts.append(f"{key}^{exp}")
+        return "*".join(parts)
+    raise ToolError(f"unit '{unit}' of the modelDescription is not understood")
+
+
+def catalog_from_fmus(fmus: dict[str, str | Path]) -> SignalCatalog:
+    """Catalogue of component name -> FMU file (or unpacked FMU directory)."""
+    signals: dict[str, SignalInfo] = {}
+    for component, path in fmus.items():
+        signals.update(variables_from_model_description(_read_md(Path(path)), component))
+    return SignalCatalog(signals, origin="the FMUs' modelDescription")
+
+
+def _read_md(path: Path) -> bytes:
+    if path.is_dir():
+        return (path / "modelDescription.xml").read_bytes()
+    try:
+        with zipfile.ZipFile(path) as z:
+            return z.read("modelDescription.xml")
+    except (OSError, KeyError, zipfile.BadZipFile) as exc:
+        raise ToolError(f"cannot read modelDescription.xml from {path}: {exc}") from None
+
+
+def catalog_from_ssp(path: str | Path) -> SignalCatalog:
+    """Catalogue of an SSP 1.0 file: each ssd:Component's instance name and its FMU."""
+    path = Path(path)
+    try:
+        with zipfile.ZipFile(path) as z:
+            ssd = ET.fromstring(z.read("SystemStructure.ssd"))
+            signals: dict[str, SignalInfo] = {}
+            for comp in ssd.iter():
+                if not comp.tag.endswith("}Component") and comp.tag != "Component":
+                    continue
+                name, source = comp.get("name"), comp.get("source", "")
+                if not name or not source:
+                    continue
+                data = z.read(source)
+                with zipfile.ZipFile(io.BytesIO(data)) as fmu:
+                    md = fmu.read("modelDescription.xml")
+                signals.update(variables_from_model_description(md, name))
+    except (OSError, KeyError, zipfile.BadZipFile, ET.ParseError) as exc:
+        raise ToolError(f"cannot read the system {path}: {exc}") from None
+    return SignalCatalog(signals, origin=f"the system {path.name}")
+
+
+def catalog_from_units(units: dict[str, str], origin: str, types: dict[str, str] | None = None
+                       ) -> SignalCatalog:
+    """Catalogue from ``{signal: unit}`` (a log's channel schemas, a CSV declaration)."""
+    types = types or {}
+    return SignalCatalog({n: SignalInfo(n, fmi_unit_to_pint(u) if u else "", types.get(n, "Real"))
+                          for n, u in units.items()}, origin=origin)
+
+
+def default_catalog(system: str | Path | None = None) -> SignalCatalog:
+    """Catalogue of ``system`` (an .ssp) or of the default closed loop built by
+    ``verify build``. The default system's FMUs are built first when they are missing."""
+    if system is not None:
+        return catalog_from_ssp(system)
+    ssp = default_ssp_path(build=True)
+    return catalog_from_ssp(ssp)
+
+
+def default_ssp_path(*, build: bool = True) -> Path:
+    """Path of the default closed loop's SSP (``fmus/build/BalancingRobot.ssp``), built on
+    demand through the build API when it does not exist."""
+    try:
+        from ..master import default_system  # type: ignore[attr-defined]
+        return Path(default_system(build=build))
+    except (ImportError, AttributeError):
+        pass
+    path = Path("fmus/build/BalancingRobot.ssp")
+    if not path.exists():
+        raise InputError(f"the closed loop is not built: {path} is missing (run 'verify build')")
+    return path
