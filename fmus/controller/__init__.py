@@ -1,0 +1,1 @@
+"""Controller FMU: spec.py (variables, gains from the design) and model.c (discrete LQG)."""

@@ -1,0 +1,87 @@
+/* Scenario: position setpoint x_ref(t) and rectangular push, evaluated at the FMU time.
+ * The setpoint kinds are listed in spec.py (and in the description of setpoint_kind). */
+#include <math.h>
+
+#include "fmu_glue.h"
+
+#define PI 3.14159265358979323846
+#define TABLE_SIZE ((int)(sizeof(((ModelVariables *)0)->table_t) / sizeof(double)))
+
+static double table_value(const ModelVariables *p, double t)
+{
+    const int n = p->table_n;
+    int i;
+    if (t <= p->table_t[0]) return p->table_x[0];
+    if (t >= p->table_t[n - 1]) return p->table_x[n - 1];
+    for (i = 1; i < n; i++) {
+        if (t < p->table_t[i]) {
+            const double t0 = p->table_t[i - 1], t1 = p->table_t[i];
+            /* t0 < t < t1 here, so t1 > t0 even with repeated times (a jump) */
+            return p->table_x[i - 1] + (p->table_x[i] - p->table_x[i - 1]) * (t - t0) / (t1 - t0);
+        }
+    }
+    return p->table_x[n - 1];
+}
+
+static double setpoint(const ModelVariables *p, double t)
+{
+    switch (p->setpoint_kind) {
+    case 0: return p->value;
+    case 1: return t < p->step_time ? p->initial : p->final;
+    case 2: return p->offset + p->amplitude * sin(2.0 * PI * t / p->period + p->phase);
+    case 3: return p->initial + p->slope * (t > p->ramp_start ? t - p->ramp_start : 0.0);
+    default: return table_value(p, t);
+    }
+}
+
+static void evaluate(ModelInstance *m, double t)
+{
+    ModelVariables *p = &m->v;
+    p->x_ref = setpoint(p, t);
+    p->push_force = (t >= p->push_time && t < p->push_time + p->push_duration)
+                    ? p->push_amplitude : 0.0;
+}
+
+fmi2Status model_init(ModelInstance *m)
+{
+    const ModelVariables *p = &m->v;
+    int i;
+    if (p->setpoint_kind < 0 || p->setpoint_kind > 4) {
+        fmu_log(m, fmi2Error, "Scenario: setpoint_kind must be 0 constant, 1 step, 2 sine, "
+                "3 ramp or 4 table, got %d", (int)p->setpoint_kind);
+        return fmi2Error;
+    }
+    if (p->setpoint_kind == 2 && !(p->period > 0)) {
+        fmu_log(m, fmi2Error, "Scenario: period must be > 0 for a sine setpoint");
+        return fmi2Error;
+    }
+    if (p->setpoint_kind == 4) {
+        if (p->table_n < 1 || p->table_n > TABLE_SIZE) {
+            fmu_log(m, fmi2Error, "Scenario: table_n must be 1..%d, got %d", TABLE_SIZE,
+                    (int)p->table_n);
+            return fmi2Error;
+        }
+        for (i = 1; i < p->table_n; i++) {
+            if (!(p->table_t[i] >= p->table_t[i - 1])) {
+                fmu_log(m, fmi2Error, "Scenario: table times must not decrease "
+                        "(table_t_%d < table_t_%d)", i + 1, i);
+                return fmi2Error;
+            }
+        }
+    }
+    if (!(p->push_duration >= 0)) {
+        fmu_log(m, fmi2Error, "Scenario: push_duration must be >= 0");
+        return fmi2Error;
+    }
+    return fmi2OK;
+}
+
+fmi2Status model_step(ModelInstance *m, fmi2Real t, fmi2Real h)
+{
+    (void)m;
+    (void)t;
+    (void)h;  /* outputs depend on time only: model_outputs evaluates them at m->time */
+    return fmi2OK;
+}
+
+void model_outputs(ModelInstance *m) { evaluate(m, m->time); }

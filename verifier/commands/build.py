@@ -1,0 +1,37 @@
+"""``verify build``: generate, compile and package the FMUs of the closed loop."""
+
+from __future__ import annotations
+
+from ..build import MODELS, build_fmus
+from ..design import DesignInputs, design_controller
+from ..errors import InputError
+from ..units import UnitParseError, parse_quantity
+from ..vehicle import load_vehicle
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("--vehicle", metavar="FILE", help="vehicle parameter file (YAML with "
+                        "units); default: the nominal vehicle of the paper")
+    parser.add_argument("--out", metavar="DIR", default="fmus/build",
+                        help="output folder (default: fmus/build)")
+    parser.add_argument("--period", default="1 ms", help="controller sample period of the "
+                        "design whose gains become the Controller's start values (default: 1 ms)")
+    parser.add_argument("--only", metavar="NAME", action="append", choices=list(MODELS),
+                        help="build only this FMU (repeatable): " + ", ".join(MODELS))
+
+
+def run(args) -> int:
+    vehicle = load_vehicle(args.vehicle)
+    try:
+        period = parse_quantity(args.period, "s")
+    except UnitParseError as exc:
+        raise InputError(str(exc), field="--period") from None
+    if not period > 0:
+        raise InputError(f"must be positive, got {args.period!r}", field="--period")
+    models = args.only or list(MODELS)
+    design = design_controller(vehicle, DesignInputs(period=period)) \
+        if "Controller" in models else None
+    paths = build_fmus(vehicle, design, args.out, models=models)
+    for name, path in paths.items():
+        print(f"{name}: {path}")
+    return 0
