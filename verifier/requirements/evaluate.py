@@ -114,7 +114,8 @@ def evaluate_requirement(req: Requirement, signals: dict, events=(), *, start: f
         else:
             res = checks.eventually(t, y, within=p["within"], hold=p.get("hold", 0.0),
                                     absolute=p["abs"], **bound, **window)
-    passed, margin, message = res.passed, req.margin_in_unit(res.margin), res.message
+    passed, margin = res.passed, req.margin_in_unit(res.margin)
+    message = _message(req, res)
     t_end = float(t[-1]) if len(t) else start
     if t_end < t_until - 0.5 * step:
         # the data stop short of the window: the requirement cannot be shown to hold there
@@ -125,11 +126,38 @@ def evaluate_requirement(req: Requirement, signals: dict, events=(), *, start: f
         passed, margin = False, None
     plot = _plot_in_unit(res.plot, req)
     details = {k: (req.margin_in_unit(v) if k in ("max_distance", "distance_at_worst",
-                                                  "worst_value") else v)
+                                                  "worst_value") and v is not None else v)
                for k, v in res.details.items()}
     return RequirementResult(**base, passed=bool(passed), margin=margin,
                              worst_time=res.worst_time, message=message, plot=plot,
                              details=details)
+
+
+def _message(req: Requirement, res) -> str:
+    """The operator's finding in the requirement's own unit."""
+    u = req.unit
+    at = "" if res.worst_time is None else f" at t = {res.worst_time:.3f} s"
+    d = res.details
+    if res.margin is None or req.check == "no_event":
+        return res.message
+    if req.check == "tracks":
+        dist = req.margin_in_unit(d["max_distance"])
+        return (f"largest distance to the reference delayed by 0..{req.raw['lag']}: "
+                f"{dist:.4g} {u}{at} (tolerance {req.raw['tolerance']})")
+    what = f"|{req.signal}|" if req.params.get("abs") else req.signal
+    bound = ", ".join(f"{k} {req.raw[k]}" for k in ("below", "above", "target", "band")
+                      if k in req.raw)
+    if req.check in ("always", "never"):
+        worst = req.margin_in_unit(d["worst_value"])
+        return f"worst {what} = {worst:.4g} {u}{at} ({req.check} {bound})"
+    m = req.margin_in_unit(res.margin)
+    st = d.get("settling_time")
+    if res.passed:
+        return (f"{what} inside ({bound}) from t = {d['entry_time']:.3f} s "
+                f"(settling time {st:.3f} s, allowed {req.raw['within']}); closest to the edge"
+                f"{at}")
+    return (f"{what} does not settle ({bound}) within {req.raw['within']}: best attempt from "
+            f"t = {d['entry_time']:.3f} s leaves the band by {-m:.4g} {u}{at}")
 
 
 def _plot_in_unit(plot: dict, req: Requirement) -> dict:

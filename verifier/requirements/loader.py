@@ -32,6 +32,7 @@ from __future__ import annotations
 import copy
 import itertools
 import math
+import re
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -82,6 +83,9 @@ class Quantity:
 
     def check_quantity(self):
         """Raise unless the text is a number with a (known) unit."""
+        if not re.match(r"^\s*[-+]?(\d|\.\d)", str(self.text)):
+            raise self.node.error(self.path, f"not a quantity: '{self.text}' (write a number "
+                                  "with its unit, e.g. '10 cm')")
         try:
             q = ureg.Quantity(str(self.text).strip())
         except Exception as exc:
@@ -231,9 +235,11 @@ def load_requirement_file(path: str | Path) -> RequirementFile:
 def requirement_file_from_text(text: str, file: str = "<requirements>") -> RequirementFile:
     node = load_yaml_text(text, file)
     precheck_requirements(node)
+    # the scenario parser's messages (with did-you-mean) are more precise than the schema's
+    if isinstance(node.value, dict) and "scenario" in node.value:
+        scenario = replace(parse_scenario(node, "scenario"), text=text)
     validate(node)
     doc = node.value
-    scenario = replace(parse_scenario(node, "scenario"), text=text)
     reqs = [_requirement(node, i, item, scenario) for i, item in enumerate(doc["requirements"])]
     sweep = _sweep(node, doc.get("sweep"), scenario) if "sweep" in doc else []
     ids = [r.id for r in reqs]

@@ -82,12 +82,12 @@ def _describe(error) -> tuple[str, str]:
         return path, (f"'{inst}' is not one of {', '.join(options)}"
                       f"{did_you_mean(str(inst), options)}")
     if v == "pattern":
-        if "signal" in str(sch.get("description", "")):
+        if "component.variable" in str(sch.get("description", "")):
             return path, f"'{inst}' is not a signal name 'component.variable' (e.g. plant.x_t)"
         return path, f"'{inst}' is not a valid identifier (letters, digits, '_', '-', '.')"
     if v in ("minItems", "minProperties", "minLength"):
         return path, "must not be empty"
-    if v == "oneOf" and isinstance(inst, dict):
+    if v == "oneOf" and isinstance(inst, dict) and {"above", "below"} & set(inst):
         keys = [k for k in inst if k in ("above", "below")]
         if len(keys) == 2:
             return path, "give either 'above' or 'below', not both"
@@ -111,9 +111,11 @@ def validate(node: Node):
     for err in errors:
         leaf = _leaf(err)
         path, msg = _describe(leaf)
-        described.append((node.line(path) or 0, -len(path), path, msg))
-    described.sort(key=lambda d: (d[0], d[1]))
-    _, _, path, msg = described[0]
+        # an unknown key is usually the misspelling of a missing one: report it first
+        first = 0 if leaf.validator == "additionalProperties" else 1
+        described.append((first, node.line(path) or 0, -len(path), path, msg))
+    described.sort(key=lambda d: d[:3])
+    path, msg = described[0][3:]
     raise node.error(path, msg)
 
 

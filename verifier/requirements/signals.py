@@ -178,24 +178,36 @@ def catalog_from_units(units: dict[str, str], origin: str, types: dict[str, str]
                           for n, u in units.items()}, origin=origin)
 
 
+DEFAULT_SSP = Path("fmus/build/BalancingRobot.ssp")
+
+
 def default_catalog(system: str | Path | None = None) -> SignalCatalog:
-    """Catalogue of ``system`` (an .ssp) or of the default closed loop built by
-    ``verify build``. The default system's FMUs are built first when they are missing."""
+    """Catalogue of ``system`` (an .ssp), or of the default closed loop: its built SSP when
+    ``verify build`` has written it, else the modelDescription.xml texts generated from the
+    same Python specs the build uses (so checking a file needs no compiler)."""
     if system is not None:
         return catalog_from_ssp(system)
-    ssp = default_ssp_path(build=True)
-    return catalog_from_ssp(ssp)
+    if DEFAULT_SSP.exists():
+        return catalog_from_ssp(DEFAULT_SSP)
+    return catalog_from_specs()
 
 
-def default_ssp_path(*, build: bool = True) -> Path:
-    """Path of the default closed loop's SSP (``fmus/build/BalancingRobot.ssp``), built on
-    demand through the build API when it does not exist."""
+def catalog_from_specs(vehicle=None, design=None) -> SignalCatalog:
+    """Catalogue of the default closed loop from the FMU specs (no build needed)."""
     try:
-        from ..master import default_system  # type: ignore[attr-defined]
-        return Path(default_system(build=build))
-    except (ImportError, AttributeError):
-        pass
-    path = Path("fmus/build/BalancingRobot.ssp")
-    if not path.exists():
-        raise InputError(f"the closed loop is not built: {path} is missing (run 'verify build')")
-    return path
+        from ..build.builder import model_spec, resolve_design, resolve_vehicle
+        from ..build.model_description import model_description_xml
+        from ..system.closed_loop import COMPONENTS
+    except ImportError as exc:
+        raise ToolError(f"the FMU specs are not available: {exc}") from None
+    vehicle = resolve_vehicle(vehicle)
+    signals: dict[str, SignalInfo] = {}
+    for instance, model in COMPONENTS.items():
+        try:
+            spec = model_spec(model, vehicle, resolve_design(vehicle, design)
+                              if model == "Controller" else None)
+        except (ImportError, AttributeError) as exc:
+            raise ToolError(f"the {model} FMU spec is not available: {exc}") from None
+        xml = model_description_xml(spec, "{00000000-0000-0000-0000-000000000000}", [])
+        signals.update(variables_from_model_description(xml.encode("utf-8"), instance))
+    return SignalCatalog(signals, origin="the FMUs' modelDescription")

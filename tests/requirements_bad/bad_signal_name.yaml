@@ -1,0 +1,15 @@
+# expect: not a signal name
+id: bad_example
+title: Malformed requirement file
+source: paper §II
+scenario:
+  duration: 30 s
+  setpoint: {kind: sine, amplitude: 0.5 m, period: 15 s}
+requirements:
+  - id: track
+    text: follows the setpoint
+    tracks:
+      signal: x_t  # <- error
+      reference: scenario.x_ref
+      tolerance: 10 cm
+      lag: 1 s

@@ -1,0 +1,15 @@
+# expect: duplicate requirement id
+id: bad_example
+title: Malformed requirement file
+source: paper §II
+scenario:
+  duration: 30 s
+  setpoint: {kind: sine, amplitude: 0.5 m, period: 15 s}
+requirements:
+  - id: speed
+    text: wheel speed below 110 rpm
+    source: paper §IV-D
+    always: {signal: plant.wheel_speed_rpm, abs: true, below: 110 rpm}
+  - id: speed  # <- error
+    text: again
+    always: {signal: plant.wheel_speed_rpm, abs: true, below: 100 rpm}

@@ -1,0 +1,15 @@
+# expect: wrong dimension
+id: bad_example
+title: Malformed requirement file
+source: paper §II
+scenario:
+  duration: 30 s
+  setpoint: {kind: sine, amplitude: 0.5 m, period: 15 s}
+requirements:
+  - id: track
+    text: follows the setpoint
+    tracks:
+      signal: plant.x_t
+      reference: scenario.x_ref
+      tolerance: 10 cm
+      lag: 1 m  # <- error

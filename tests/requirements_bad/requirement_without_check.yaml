@@ -1,0 +1,11 @@
+# expect: has no check
+id: bad_example
+title: Malformed requirement file
+source: paper §II
+scenario:
+  duration: 30 s
+  setpoint: {kind: sine, amplitude: 0.5 m, period: 15 s}
+requirements:
+  - id: speed  # <- error
+    text: wheel speed
+    source: paper §IV-D

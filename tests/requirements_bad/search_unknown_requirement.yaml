@@ -1,0 +1,20 @@
+# expect: did you mean 'speed'
+id: bad_example
+title: Malformed requirement file
+source: paper §II
+scenario:
+  duration: 30 s
+  setpoint: {kind: sine, amplitude: 0.5 m, period: 15 s}
+search:
+  parameter: initial_state.theta
+  from: 0 deg
+  to: 40 deg
+  resolution: 0.5 deg
+  minimum: 30 deg
+  requirements:
+    - sped  # <- error
+requirements:
+  - id: speed
+    text: wheel speed below 110 rpm
+    source: paper §IV-D
+    always: {signal: plant.wheel_speed_rpm, abs: true, below: 110 rpm}

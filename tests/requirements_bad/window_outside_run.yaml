@@ -1,0 +1,14 @@
+# expect: outside the run
+id: bad_example
+title: Malformed requirement file
+source: paper §II
+scenario:
+  duration: 30 s
+  setpoint: {kind: sine, amplitude: 0.5 m, period: 15 s}
+requirements:
+  - id: speed
+    text: wheel speed
+    always:
+      signal: plant.wheel_speed_rpm
+      below: 110 rpm
+      from: 40 s  # <- error

@@ -1,0 +1,11 @@
+# expect: YAML syntax error: mapping values are not allowed here
+id: bad_example
+title: Malformed requirement file
+source: paper §II
+scenario:
+  duration: 30 s
+  setpoint: {kind: sine, amplitude: 0.5 m, period: 15 s}
+requirements:
+  - id: track
+    text: follows: the setpoint  # <- error
+    tracks: {signal: plant.x_t, reference: scenario.x_ref, tolerance: 10 cm, lag: 1 s}
