@@ -97,6 +97,7 @@ def test_parameters_map_to_fmus():
     p = scenario_parameters(s)
     assert p["sensors.seed"] == 7
     assert p["plant.x_t0"] == pytest.approx(0.1)
-    assert p["scenario.setpoint_amplitude"] == 0.5 and p["scenario.setpoint_period"] == 15.0
-    assert p["scenario.push_force"] == 4.0
+    assert p["scenario.setpoint_kind"] == 2
+    assert p["scenario.amplitude"] == 0.5 and p["scenario.period"] == 15.0
+    assert p["scenario.push_amplitude"] == 4.0 and p["scenario.push_time"] == 5.0
     assert p["plant.b_w"] == pytest.approx(0.02)

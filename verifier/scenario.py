@@ -126,7 +126,7 @@ class Scenario:
     start: float = 0.0
     file: str | None = None
     text: str | None = None   #: source text of the file (logged as metadata)
-    parameter_dims: dict[str, str | None] = field(default_factory=dict)
+    parameter_dims: dict[str, dict | None] = field(default_factory=dict)
     parameter_lines: dict[str, int | None] = field(default_factory=dict)
 
     @property
@@ -210,25 +210,42 @@ def _setpoint(node: Node, path: str, value) -> Setpoint:
     return Setpoint("table", {}, tuple(times), tuple(values))
 
 
-def _parameter_value(node: Node, path: str, value) -> tuple[Any, str | None]:
-    """SI value and pint dimensionality text of one override (None for bare numbers)."""
-    if isinstance(value, bool):
-        return value, None
-    if isinstance(value, int):
+def override_value(value) -> tuple[Any, dict[str, int] | None]:
+    """SI value and dimension exponents (pint names, e.g. ``{"[length]": 1}``) of one
+    parameter override: a bool, an int, a float (dimensionless) or a quantity text
+    (``"0.02 N*m*s/rad"``, ``"true"`` and ``"3"`` are accepted for CLI text too).
+    Raises ``ValueError`` with a user-facing message."""
+    if isinstance(value, bool) or isinstance(value, int):
         return value, None
     if isinstance(value, float):
         return value, None
     if isinstance(value, str):
+        text = value.strip()
+        if text.lower() in ("true", "false"):
+            return text.lower() == "true", None
         try:
-            q = ureg.Quantity(value.strip())
+            return int(text), None
+        except ValueError:
+            pass
+        try:
+            q = ureg.Quantity(text)
         except Exception:
-            raise node.error(path, f"not a quantity: '{value}' (write e.g. '0.02 N*m*s/rad')") \
+            raise ValueError(f"not a quantity: '{value}' (write e.g. '0.02 N*m*s/rad')") \
                 from None
         if not hasattr(q, "dimensionality"):
             return float(q), None
         base = q.to_base_units()
-        return float(base.magnitude), str(q.dimensionality)
-    raise node.error(path, f"expected a number, a boolean or a quantity, got {value!r}")
+        dims = {k: int(v) if float(v).is_integer() else float(v)
+                for k, v in dict(q.dimensionality).items() if v}
+        return float(base.magnitude), dims
+    raise ValueError(f"expected a number, a boolean or a quantity, got {value!r}")
+
+
+def _parameter_value(node: Node, path: str, value):
+    try:
+        return override_value(value)
+    except ValueError as exc:
+        raise node.error(path, str(exc)) from None
 
 
 def parse_scenario(node: Node, path: str = "scenario") -> Scenario:
@@ -292,7 +309,7 @@ def parse_scenario(node: Node, path: str = "scenario") -> Scenario:
             raise node.error(sub("push.duration"), "push duration must be positive")
 
     parameters: dict[str, Any] = {}
-    dims: dict[str, str | None] = {}
+    dims: dict[str, dict | None] = {}
     lines: dict[str, int | None] = {}
     if "parameters" in value and value["parameters"] is not None:
         block = value["parameters"]
@@ -351,7 +368,7 @@ def _with(scenario: Scenario, **changes) -> Scenario:
 
 
 __all__ = ["Scenario", "Setpoint", "Push", "parse_scenario", "load_scenario_file",
-           "scenario_from_text", "scenario_parameters", "did_you_mean", "normalise_scheme",
+           "scenario_from_text", "scenario_parameters", "did_you_mean", "override_value", "normalise_scheme",
            "SCHEMES", "STATE_UNITS", "SETPOINT_KINDS"]
 
 
@@ -360,45 +377,44 @@ __all__ = ["Scenario", "Setpoint", "Push", "parse_scenario", "load_scenario_file
 
 #: setpoint kind -> Integer code of the Scenario FMU's ``setpoint_kind`` parameter
 SETPOINT_CODES = {"constant": 0, "step": 1, "sine": 2, "ramp": 3, "table": 4}
-#: maximum number of table points the Scenario FMU holds
-TABLE_SIZE = 32
+#: maximum number of table points the Scenario FMU holds (fmus/scenario/spec.py)
+TABLE_SIZE = 64
 
 
 def scenario_parameters(scenario: Scenario) -> dict[str, Any]:
-    """FMU start values (``component.variable`` -> SI value) that make the Scenario, Plant
-    and Sensors FMUs reproduce ``scenario``: setpoint and push signal descriptions, the
-    plant's initial state and the sensor noise seed. The explicit ``scenario.parameters``
-    overrides come last and win.
+    """FMU parameter values (``component.variable`` -> SI value) that make the Scenario,
+    Plant and Sensors FMUs reproduce ``scenario``: the setpoint and push descriptions of
+    ``Scenario.fmu`` (see ``fmus/scenario/spec.py``), the plant's initial state
+    (``plant.x_t0``...) and the sensor noise ``sensors.seed``. The explicit
+    ``scenario.parameters`` overrides come last and win.
     """
     sp = scenario.setpoint
     p = sp.params
     out: dict[str, Any] = {"scenario.setpoint_kind": SETPOINT_CODES[sp.kind]}
     if sp.kind == "constant":
-        out["scenario.setpoint_offset"] = p["value"]
+        out["scenario.value"] = p["value"]
     elif sp.kind == "step":
-        out.update({"scenario.setpoint_time": p["time"], "scenario.setpoint_offset": p["initial"],
-                    "scenario.setpoint_final": p["final"]})
+        out.update({"scenario.step_time": p["time"], "scenario.initial": p["initial"],
+                    "scenario.final": p["final"]})
     elif sp.kind == "sine":
-        out.update({"scenario.setpoint_amplitude": p["amplitude"],
-                    "scenario.setpoint_period": p["period"],
-                    "scenario.setpoint_offset": p["offset"], "scenario.setpoint_phase": p["phase"]})
+        out.update({"scenario.amplitude": p["amplitude"], "scenario.period": p["period"],
+                    "scenario.offset": p["offset"], "scenario.phase": p["phase"]})
     elif sp.kind == "ramp":
-        out.update({"scenario.setpoint_time": p["start"], "scenario.setpoint_slope": p["slope"],
-                    "scenario.setpoint_offset": p["initial"]})
+        out.update({"scenario.ramp_start": p["start"], "scenario.slope": p["slope"],
+                    "scenario.initial": p["initial"]})
     elif sp.kind == "table":
         if len(sp.times) > TABLE_SIZE:
             raise InputError(f"a table setpoint holds at most {TABLE_SIZE} points, got "
-                             f"{len(sp.times)}", file=scenario.file, field="scenario.setpoint.points")
-        out["scenario.table_size"] = len(sp.times)
-        for i, (t, x) in enumerate(zip(sp.times, sp.values)):
-            out[f"scenario.table_time[{i + 1}]"] = t
-            out[f"scenario.table_value[{i + 1}]"] = x
-    if scenario.push is not None:
-        out.update({"scenario.push_time": scenario.push.time,
-                    "scenario.push_force": scenario.push.force,
-                    "scenario.push_duration": scenario.push.duration})
-    else:
-        out["scenario.push_force"] = 0.0
+                             f"{len(sp.times)}", file=scenario.file,
+                             field="scenario.setpoint.points")
+        out["scenario.table_n"] = len(sp.times)
+        for i, (t, x) in enumerate(zip(sp.times, sp.values), start=1):
+            out[f"scenario.table_t_{i}"] = t
+            out[f"scenario.table_x_{i}"] = x
+    push = scenario.push
+    out.update({"scenario.push_time": push.time if push else 0.0,
+                "scenario.push_amplitude": push.force if push else 0.0,
+                "scenario.push_duration": push.duration if push else 0.0})
     for key, value in scenario.initial_state.items():
         out[f"plant.{key}0"] = value
     out["sensors.seed"] = scenario.seed
