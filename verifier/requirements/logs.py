@@ -12,6 +12,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -123,16 +124,19 @@ def read_csv_log(path: Path, rf: RequirementFile) -> RecordedRun:
 
 
 def _scenario_text(metadata: dict) -> str | None:
+    """The scenario file text recorded by the master (record ``scenario``; the key holding
+    the text is found by content: the value with a top-level ``scenario:`` block)."""
     rec = metadata.get("scenario") or {}
-    for key in ("text", "yaml", "file_text", "source"):
-        if key in rec:
-            value = rec[key]
-            try:
-                decoded = json.loads(value)
-                if isinstance(decoded, str):
-                    return decoded
-            except (ValueError, TypeError):
-                pass
+    preferred = [k for k in ("text", "yaml", "file_text", "source") if k in rec]
+    for key in preferred + [k for k in rec if k not in preferred]:
+        value = rec[key]
+        try:
+            decoded = json.loads(value)
+            if isinstance(decoded, str):
+                value = decoded
+        except (ValueError, TypeError):
+            pass
+        if isinstance(value, str) and re.search(r"^scenario\s*:", value, re.MULTILINE):
             return value
     return None
 

@@ -1,0 +1,93 @@
+"""CSV logs from another tool (units declared in the requirement file) and report
+determinism."""
+
+import json
+
+import numpy as np
+import pytest
+from junitparser import JUnitXml
+
+from verifier.cli import main
+
+REQ = """id: csv_tracking
+title: Sine tracking on a CSV log
+source: paper §II
+scenario:
+  duration: 20 s
+  setpoint: {kind: sine, amplitude: 0.5 m, period: 15 s}
+csv:
+  time: {column: time_ms, unit: ms}
+  signals:
+    plant.x_t: {column: x_cm, unit: cm}
+    scenario.x_ref: {column: xref, unit: m}
+    plant.wheel_speed_rpm: {column: w, unit: rad/s}
+requirements:
+  - id: track
+    text: follows the setpoint within ±10 cm with 1 s lag
+    source: paper §II
+    tracks: {signal: plant.x_t, reference: scenario.x_ref, tolerance: 10 cm, lag: 1 s}
+  - id: speed
+    text: wheel speed below 110 rpm
+    source: paper §IV-D
+    always: {signal: plant.wheel_speed_rpm, abs: true, below: 110 rpm}
+"""
+
+
+def write_csv(path, offset_cm):
+    t = np.arange(20001) * 1e-3
+    r = 0.5 * np.sin(2 * np.pi * t / 15)
+    x = 100 * r + offset_cm
+    w = 10.0 * np.cos(t)                      # rad/s: 95.49 rpm peak
+    with open(path, "w") as f:
+        f.write("time_ms,x_cm,xref,w\n")
+        for row in zip((t * 1e3).tolist(), x.tolist(), r.tolist(), w.tolist()):
+            f.write(",".join(repr(v) for v in row) + "\n")
+
+
+@pytest.mark.parametrize("offset, rc", [(9.5, 0), (10.5, 1)])
+def test_csv_log_units_are_converted(tmp_path, offset, rc):
+    req = tmp_path / "csv.yaml"
+    req.write_text(REQ, encoding="utf-8")
+    write_csv(tmp_path / "run.csv", offset)
+    assert main([str(req), "--log", str(tmp_path / "run.csv"), "--out", str(tmp_path / "o")]) == rc
+    res = json.loads((tmp_path / "o" / "results.json").read_text())
+    track, speed = res["requirements"]
+    # an offset on a sine is seen in full at the crests: margin = 10 cm - offset
+    assert track["margin"] == pytest.approx(10.0 - offset, abs=1e-9)
+    # 10 rad/s = 95.493 rpm: margin in the requirement's unit
+    assert speed["unit"] == "rpm"
+    assert speed["margin"] == pytest.approx(110 - 10 * 60 / (2 * np.pi), abs=1e-9)
+    assert res["mode"] == "log"
+
+
+def test_csv_without_csv_block_is_input_error(tmp_path, capsys):
+    req = tmp_path / "csv.yaml"
+    text = REQ[:REQ.index("csv:")] + REQ[REQ.index("requirements:"):]
+    req.write_text(text, encoding="utf-8")
+    write_csv(tmp_path / "run.csv", 0.0)
+    assert main([str(req), "--log", str(tmp_path / "run.csv")]) == 2
+    assert "csv:" in capsys.readouterr().err
+
+
+def test_csv_missing_column_names_the_column(tmp_path, capsys):
+    req = tmp_path / "csv.yaml"
+    req.write_text(REQ.replace("column: x_cm", "column: x_mm"), encoding="utf-8")
+    write_csv(tmp_path / "run.csv", 0.0)
+    assert main([str(req), "--log", str(tmp_path / "run.csv")]) == 2
+    err = capsys.readouterr().err
+    assert "no column 'x_mm'" in err and "did you mean 'x_cm'" in err
+
+
+def test_reports_are_deterministic(tmp_path):
+    req = tmp_path / "csv.yaml"
+    req.write_text(REQ, encoding="utf-8")
+    write_csv(tmp_path / "run.csv", 10.5)
+    outs = []
+    for k in range(2):
+        out = tmp_path / f"o{k}"
+        assert main([str(req), "--log", str(tmp_path / "run.csv"), "--out", str(out)]) == 1
+        outs.append(out)
+    for name in ("results.json", "junit.xml", "report.md", "index.html"):
+        assert (outs[0] / name).read_bytes() == (outs[1] / name).read_bytes(), name
+    suite = next(iter(JUnitXml.fromfile(str(outs[0] / "junit.xml"))))
+    assert suite.tests == 2 and suite.failures == 1
