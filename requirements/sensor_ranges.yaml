@@ -1,0 +1,30 @@
+# Section IV-B of the paper: the gyroscope range is chosen from Fig 8, the response of the
+# nonlinear model with the full state feedback LQR of §V-B to a 10 N push at the centre of
+# mass for 0.5 s, whose angular velocity peaks "close to 200°/s": the ±250°/s range of the
+# MPU6050 "will not be saturated". The same experiment is run here: the controller FMU in
+# full-state mode (fed the true state, as the LQR of Fig 8), the sensor models still
+# running so that their raw output can be checked as well.
+id: sensor_ranges
+title: Gyroscope range under the 10 N / 0.5 s push of Fig 8
+source: paper §IV-B, Fig 8
+scenario:
+  duration: 10 s
+  step: 1 ms
+  seed: 1
+  setpoint: {kind: constant, value: 0 m}
+  push: {time: 1 s, force: 10 N, duration: 0.5 s}
+  parameters:
+    controller.full_state: true
+requirements:
+  - id: upright
+    text: The vehicle does not fall under the push.
+    source: paper §IV-B, Fig 8
+    no_event: {signal: plant.fallen}
+  - id: gyro-range
+    text: The angular rate at the IMU stays inside the ±250°/s full scale of the gyroscope.
+    source: paper §IV-B
+    always: {signal: plant.imu_omega, abs: true, below: 250 deg/s}
+  - id: gyro-raw-not-saturated
+    text: The gyroscope's int16 output never reaches its saturation value 32767 LSB.
+    source: paper §IV-B
+    always: {signal: sensors.gyro_raw, abs: true, below: 32766 LSB}

@@ -1,0 +1,139 @@
+"""Sweeps and the parallel bisection search, with the simulator replaced by an analytic
+response so that the true capability is known exactly.
+
+Stand-in: from an initial tilt theta0 the tilt decays as theta0 e^{-t/0.4 s} when
+theta0 < THRESHOLD, and the vehicle falls (fallen at t = 0.5 s, run stops) otherwise.
+"""
+
+import json
+import math
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+from junitparser import JUnitXml
+
+from verifier.log.data import Signal
+from verifier.requirements import load_requirement_file, runs
+from verifier.requirements.runs import run_file
+from verifier.requirements.signals import SignalCatalog, SignalInfo
+from verifier.report import write_file_reports
+
+THRESHOLD = math.radians(33.3)
+
+REQ = """id: tilt
+title: Recovery from an initial tilt (stand-in plant)
+source: paper §VII, Fig 16
+scenario:
+  duration: 4 s
+  initial_state: {theta: 10 deg}
+sweep:
+  initial_state.theta: {from: 0 deg, to: 30 deg, step: 10 deg}
+search:
+  parameter: initial_state.theta
+  from: 0 deg
+  to: 60 deg
+  resolution: 0.5 deg
+  minimum: 30 deg
+requirements:
+  - id: upright
+    text: does not fall
+    source: paper §VII
+    no_event: {signal: plant.fallen}
+  - id: settles
+    text: tilt inside ±2 deg within 2 s
+    source: paper §VII
+    settles: {signal: plant.theta, target: 0 deg, band: 2 deg, within: 2 s}
+"""
+
+CATALOG = SignalCatalog({"plant.theta": SignalInfo("plant.theta", "rad"),
+                         "plant.fallen": SignalInfo("plant.fallen", "", "Boolean")})
+
+
+def fake_simulate(rf, scenario, log_path):
+    theta0 = scenario.initial_state.get("theta", 0.0)
+    h = scenario.step
+    t = np.arange(scenario.n_steps + 1) * h
+    events = []
+    if theta0 >= THRESHOLD:
+        t = t[t <= 0.5 + 1e-12]
+        theta = theta0 + 2.0 * t ** 2
+        events = [{"time": 0.5, "kind": "fallen"}]
+        status = "fallen"
+    else:
+        theta = theta0 * np.exp(-t / 0.4)
+        status = "ok"
+    fallen = np.zeros(len(t), dtype=bool)
+    if events:
+        fallen[-1] = True
+    if log_path:
+        with open(log_path, "w") as f:   # stands for the MCAP file
+            f.write(f"theta0={theta0!r}\n")
+    return SimpleNamespace(signals={"plant.theta": Signal(t, theta, "rad"),
+                                    "plant.fallen": Signal(t, fallen, "", type="Boolean")},
+                           status=status, events=events)
+
+
+@pytest.fixture
+def stand_in(monkeypatch):
+    monkeypatch.setattr(runs, "simulate_scenario", fake_simulate)
+    monkeypatch.setattr("verifier.requirements.signals.default_catalog", lambda system=None: CATALOG)
+
+
+@pytest.mark.parametrize("jobs", [1, 2])
+def test_search_brackets_the_true_capability(tmp_path, stand_in, jobs):
+    path = tmp_path / "tilt.yaml"
+    path.write_text(REQ, encoding="utf-8")
+    rf = load_requirement_file(path).bind(CATALOG)
+    out = run_file(rf, tmp_path / "out", jobs=jobs)
+    s = out.search
+    found = math.radians(s.found)
+    assert found < THRESHOLD <= math.radians(s.first_fail)
+    assert math.radians(s.first_fail - s.found) <= math.radians(0.5) + 1e-12
+    assert s.passed and not s.non_monotone
+    # every run is logged
+    assert all((tmp_path / "out" / "runs" / (e["log"].rpartition("/")[2])).exists()
+               for e in s.evaluations)
+    # sweep 0, 10, 20, 30 deg all recover; settling margin = 2 deg - theta0 e^{-2/0.4}
+    assert [p.values["initial_state.theta"] for p in out.sweep] == ["0 deg", "10 deg",
+                                                                    "20 deg", "30 deg"]
+    for p, th in zip(out.sweep, (0, 10, 20, 30)):
+        settle = next(r for r in p.results if r.id == "settles")
+        assert settle.margin == pytest.approx(2 - th * math.exp(-5.0), abs=1e-9)
+    assert out.passed
+
+
+def test_search_is_independent_of_jobs(tmp_path, stand_in):
+    path = tmp_path / "tilt.yaml"
+    path.write_text(REQ, encoding="utf-8")
+    found = []
+    for jobs in (1, 3):
+        rf = load_requirement_file(path).bind(CATALOG)
+        found.append(run_file(rf, tmp_path / f"o{jobs}", jobs=jobs).search.found)
+    # different bracketing steps, same answer to within the resolution
+    assert abs(found[0] - found[1]) <= 0.5
+
+
+def test_failing_minimum_and_reports(tmp_path, stand_in):
+    path = tmp_path / "tilt.yaml"
+    path.write_text(REQ.replace("minimum: 30 deg", "minimum: 40 deg")
+                    .replace("to: 30 deg, step: 10 deg", "to: 40 deg, step: 20 deg"),
+                    encoding="utf-8")
+    rf = load_requirement_file(path).bind(CATALOG)
+    out = run_file(rf, tmp_path / "out", jobs=2)
+    assert not out.search.passed and not out.passed
+    res = write_file_reports(out, tmp_path / "out")
+    xml = JUnitXml.fromfile(str(tmp_path / "out" / "junit.xml"))
+    names = {c.name: c for suite in xml for c in suite}
+    # 2 nominal + 2 x 3 sweep points + 1 search
+    assert len(names) == 2 + 6 + 1
+    bad = names["upright [initial_state.theta=40 deg]"]
+    assert not bad.is_passed and "0.5000 s" in bad.result[0].message
+    search_case = next(c for n, c in names.items() if n.startswith("search"))
+    assert not search_case.is_passed
+    data = json.loads((tmp_path / "out" / "results.json").read_text())
+    assert data["summary"]["sweep_failed"] == 1 and data["search"]["passed"] is False
+    html = (tmp_path / "out" / "index.html").read_text()
+    assert "Capability search" in html and html.count("data:image/png;base64,") >= 4
+    md = (tmp_path / "out" / "report.md").read_text()
+    assert "Sweep" in md and "Capability search" in md
