@@ -1,0 +1,93 @@
+"""Loading requirement files: schema, units to SI, the requirement's own unit, sweeps."""
+
+import json
+import math
+from pathlib import Path
+
+import jsonschema
+import pytest
+
+from verifier.errors import InputError
+from verifier.requirements import load_requirement_file, requirement_file_from_text
+from verifier.requirements.loader import sweep_points
+from verifier.requirements.schema import schema
+from verifier.requirements.signals import SignalCatalog, SignalInfo, fmi_unit_to_pint
+
+ROOT = Path(__file__).resolve().parents[1]
+SHIPPED = sorted((ROOT / "requirements").glob("*.yaml"))
+
+CAT = SignalCatalog({
+    "plant.x_t": SignalInfo("plant.x_t", "m"), "plant.theta": SignalInfo("plant.theta", "rad"),
+    "scenario.x_ref": SignalInfo("scenario.x_ref", "m"),
+    "plant.wheel_speed_rpm": SignalInfo("plant.wheel_speed_rpm", "rpm"),
+    "plant.imu_omega": SignalInfo("plant.imu_omega", "rad/s"),
+    "plant.fallen": SignalInfo("plant.fallen", "", "Boolean")})
+
+TEXT = """id: t
+title: t
+scenario: {duration: 20 s, push: {time: 1 s, force: 2 N, duration: 0.5 s}}
+sweep:
+  push.force: [1 N, 2000 mN]
+  initial_state.theta: {from: 0 deg, to: 10 deg, step: 5 deg}
+requirements:
+  - id: a
+    text: a
+    tracks: {signal: plant.x_t, reference: scenario.x_ref, tolerance: 10 cm, lag: 1000 ms}
+  - id: b
+    text: b
+    always: {signal: plant.imu_omega, abs: true, below: 250 deg/s, from: 2 s}
+  - id: c
+    text: c
+    settles: {signal: plant.theta, target: 0 deg, band: 2 deg, within: 3 s, hold: 1 s}
+"""
+
+
+def test_schema_is_valid_and_accepts_the_shipped_files():
+    jsonschema.Draft202012Validator.check_schema(schema())
+    from verifier.yamlfile import load_yaml
+    assert SHIPPED, "requirements/*.yaml"
+    for path in SHIPPED:
+        jsonschema.validate(load_yaml(path).value, schema())
+
+
+def test_shipped_files_load():
+    for path in SHIPPED:
+        rf = load_requirement_file(path)
+        assert rf.requirements and rf.source.startswith("paper")
+
+
+def test_quantities_to_signal_units_and_own_units():
+    rf = requirement_file_from_text(TEXT, "t.yaml").bind(CAT)
+    a, b, c = rf.requirements
+    assert a.params["tolerance"] == pytest.approx(0.1) and a.params["lag"] == pytest.approx(1.0)
+    assert a.unit == "cm" and a.margin_in_unit(0.0123) == pytest.approx(1.23)
+    assert b.params["below"] == pytest.approx(math.radians(250)) and b.unit == "deg/s"
+    assert b.params["from"] == 2.0 and b.params["abs"] is True
+    assert b.margin_in_unit(math.radians(10)) == pytest.approx(10.0)
+    assert c.params["band"] == pytest.approx(math.radians(2)) and c.params["hold"] == 1.0
+
+
+def test_sweep_grid_and_scenario_replacement():
+    rf = requirement_file_from_text(TEXT, "t.yaml")
+    points = sweep_points(rf.sweep)
+    assert len(points) == 2 * 3
+    assert points[1] == {"push.force": "1 N", "initial_state.theta": "5 deg"}
+    sc = rf.scenario_with(points[-1])
+    assert sc.push.force == pytest.approx(2.0) and sc.push.time == 1.0
+    assert sc.initial_state["theta"] == pytest.approx(math.radians(10))
+    assert rf.scenario.push.force == 2.0          # the file's scenario is unchanged
+
+
+def test_errors_name_line_and_field():
+    bad = TEXT.replace("tolerance: 10 cm", "tolerance: 10 deg")
+    rf = requirement_file_from_text(bad, "t.yaml")
+    with pytest.raises(InputError) as exc:
+        rf.bind(CAT)
+    assert exc.value.line == 10 and exc.value.field == "requirements.0.tracks.tolerance"
+    assert "wrong dimension" in str(exc.value)
+
+
+@pytest.mark.parametrize("unit, pint_text", [("m/s2", "m/s^2"), ("N.m", "N*m"), ("rpm", "rpm"),
+                                              ("rad/s", "rad/s"), ("1", ""), (None, "")])
+def test_fmi_units(unit, pint_text):
+    assert fmi_unit_to_pint(unit) == pint_text
