@@ -50,7 +50,7 @@ CATALOG = SignalCatalog({"plant.theta": SignalInfo("plant.theta", "rad"),
                          "plant.fallen": SignalInfo("plant.fallen", "", "Boolean")})
 
 
-def fake_simulate(rf, scenario, log_path):
+def fake_simulate(rf, scenario, log_path, ssp=None):
     theta0 = scenario.initial_state.get("theta", 0.0)
     h = scenario.step
     t = np.arange(scenario.n_steps + 1) * h
@@ -77,6 +77,7 @@ def fake_simulate(rf, scenario, log_path):
 @pytest.fixture
 def stand_in(monkeypatch):
     monkeypatch.setattr(runs, "simulate_scenario", fake_simulate)
+    monkeypatch.setattr(runs, "resolve_system", lambda rf: "stand-in.ssp")
     monkeypatch.setattr("verifier.requirements.signals.default_catalog", lambda system=None: CATALOG)
 
 

@@ -95,16 +95,30 @@ def default_jobs() -> int:
 # one run
 
 
-def simulate_scenario(rf: RequirementFile, scenario, log_path: str | None):
-    """Call the master with the file's system, vehicle and design overrides."""
+def _master():
     try:
-        from .. import master
+        from ..master import run as master
     except ImportError as exc:
         raise ToolError(f"the co-simulation master is not available: {exc}") from None
+    return master
+
+
+def resolve_system(rf: RequirementFile) -> str:
+    """The SSP a file runs on: its ``system``, or the default closed loop (built once here,
+    in the parent process, so that worker processes do not each build the FMUs)."""
+    if rf.system is not None:
+        return rf.system
+    return str(_master().default_ssp())
+
+
+def simulate_scenario(rf: RequirementFile, scenario, log_path: str | None,
+                      ssp: str | None = None):
+    """Call the master with the file's system, vehicle and design overrides."""
+    master = _master()
     kwargs: dict[str, Any] = {"log": log_path}
     params = inspect.signature(master.simulate).parameters
-    if rf.system is not None:
-        kwargs["ssp"] = rf.system
+    if ssp is not None or rf.system is not None:
+        kwargs["ssp"] = ssp or rf.system
     if rf.vehicle is not None:
         if "vehicle" not in params:
             raise InputError("vehicle overrides are not supported by this master",
@@ -157,12 +171,13 @@ def _status_text(status) -> str:
 
 
 def run_point(rf: RequirementFile, name: str, values: dict, log_path: str | None, *,
-              only=None, keep_plots=True, traces: tuple[str, ...] = ()) -> RunOutcome:
+              only=None, keep_plots=True, traces: tuple[str, ...] = (),
+              ssp: str | None = None) -> RunOutcome:
     """Simulate the file's scenario with ``values`` replaced and evaluate it."""
     scenario = rf.scenario_with(values) if values else rf.scenario
     if log_path:
         Path(log_path).parent.mkdir(parents=True, exist_ok=True)
-    run = simulate_scenario(rf, scenario, log_path)
+    run = simulate_scenario(rf, scenario, log_path, ssp)
     status = _status_text(getattr(run, "status", "ok"))
     events = list(getattr(run, "events", []) or [])
     results = evaluate_signals(rf, scenario, run.signals, events, status, only, keep_plots)
@@ -179,13 +194,18 @@ def run_point(rf: RequirementFile, name: str, values: dict, log_path: str | None
     return out
 
 
+_LOADED: dict[str, RequirementFile] = {}
+
+
 def _worker(args) -> RunOutcome:
-    path, name, values, log_path, only, keep_plots, traces = args
-    rf = load_requirement_file(path)
-    from .signals import default_catalog
-    rf.bind(default_catalog(rf.system))
+    path, name, values, log_path, only, keep_plots, traces, ssp = args
+    rf = _LOADED.get(path)
+    if rf is None:  # once per process: load and bind the file
+        from .signals import default_catalog
+        rf = _LOADED[path] = load_requirement_file(path).bind(default_catalog(
+            load_requirement_file(path).system))
     return run_point(rf, name, values, log_path, only=only, keep_plots=keep_plots,
-                     traces=traces)
+                     traces=traces, ssp=ssp)
 
 
 def _run_many(tasks: list[tuple], jobs: int, progress: Callable | None) -> list[RunOutcome]:
@@ -236,16 +256,18 @@ def trace_signals(rf: RequirementFile) -> tuple[str, ...]:
 
 
 def run_file(rf: RequirementFile, out_dir: str | Path, *, jobs: int | None = None,
-             progress: Callable[[str], None] | None = None) -> FileOutcome:
+             progress: Callable[[str], None] | None = None, ssp: str | None = None
+             ) -> FileOutcome:
     """Nominal run, sweep points and search of a bound requirement file; logs under
-    ``out_dir/runs/``."""
+    ``out_dir/runs/``. ``ssp``: the system to run (default :func:`resolve_system`)."""
     jobs = jobs or default_jobs()
+    ssp = ssp or resolve_system(rf)
     runs = Path(out_dir) / "runs"
     say = progress or (lambda msg: None)
     traces = trace_signals(rf)
 
     def task(name, values, only=None, keep=True):
-        return (rf.path, name, values, str(runs / f"{name}.mcap"), only, keep, traces)
+        return (rf.path, name, values, str(runs / f"{name}.mcap"), only, keep, traces, ssp)
 
     points = sweep_points(rf.sweep) if rf.sweep else []
     tasks = [task("nominal", {})]
@@ -259,12 +281,13 @@ def run_file(rf: RequirementFile, out_dir: str | Path, *, jobs: int | None = Non
         say(f"[{done[0]}/{total}] {rf.stem}: {outcome.name} {verdict}")
 
     outcomes = _run_many(tasks, jobs, tick)
-    search = run_search(rf, runs, jobs=jobs, progress=say) if rf.search else None
+    search = run_search(rf, runs, jobs=jobs, progress=say, ssp=ssp) if rf.search else None
     return FileOutcome(rf, outcomes[0], outcomes[1:], search)
 
 
 def run_search(rf: RequirementFile, runs_dir: Path, *, jobs: int,
-               progress: Callable[[str], None] | None = None) -> SearchOutcome:
+               progress: Callable[[str], None] | None = None, ssp: str | None = None
+               ) -> SearchOutcome:
     s = rf.search
     assert s is not None
     from ..units import ureg
@@ -282,7 +305,7 @@ def run_search(rf: RequirementFile, runs_dir: Path, *, jobs: int,
             text = f"{to_unit(v):.12g} {s.unit_text}"
             name = f"search-{_slug({s.parameter: text})}"
             tasks.append((rf.path, name, {s.parameter: text}, str(runs_dir / f"{name}.mcap"),
-                          s.requirements, False, ()))
+                          s.requirements, False, (), ssp))
         for v, out in zip(fresh, _run_many(tasks, jobs, None)):
             evaluations[v] = {"value": to_unit(v), "passed": out.passed, "status": out.status,
                               "margins": {r.id: r.margin for r in out.results},

@@ -189,7 +189,12 @@ def default_catalog(system: str | Path | None = None) -> SignalCatalog:
         return catalog_from_ssp(system)
     if DEFAULT_SSP.exists():
         return catalog_from_ssp(DEFAULT_SSP)
-    return catalog_from_specs()
+    if "specs" not in _CACHE:   # the specs need a controller design: once per process
+        _CACHE["specs"] = catalog_from_specs()
+    return _CACHE["specs"]
+
+
+_CACHE: dict[str, SignalCatalog] = {}
 
 
 def catalog_from_specs(vehicle=None, design=None) -> SignalCatalog:
