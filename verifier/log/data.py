@@ -1,0 +1,60 @@
+"""In-memory form of logged signals, shared by the master's result and the log reader."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass
+class Signal:
+    """One signal ``component.variable``: sample times ``t`` [s], ``values`` and SI ``unit``.
+
+    ``values`` is float64 for Reals, int64 for Integers and bool for Booleans.
+    """
+
+    t: np.ndarray
+    values: np.ndarray
+    unit: str = ""
+    description: str = ""
+    type: str = "Real"
+
+    def __len__(self) -> int:
+        return len(self.t)
+
+    def at(self, time: float):
+        """Value at the communication point nearest to ``time`` [s]."""
+        i = int(np.argmin(np.abs(self.t - time)))
+        return self.values[i]
+
+
+@dataclass(frozen=True)
+class Event:
+    """Something that happened during a run: ``kind`` is ``fallen``, ``error``, ``discard``,
+    ``fatal``, ``warning`` or ``info``; ``time`` is the simulation time [s]."""
+
+    time: float
+    kind: str
+    component: str = ""
+    message: str = ""
+
+    def as_dict(self) -> dict:
+        return {"t": self.time, "kind": self.kind, "component": self.component,
+                "message": self.message}
+
+
+@dataclass
+class LogData:
+    """Everything a log holds: ``signals`` by ``component.variable``, ``metadata`` records by
+    name (each a str -> str mapping), ``events``, and the end ``status`` of the run
+    (``"incomplete"`` when the file has no end record)."""
+
+    signals: dict[str, Signal] = field(default_factory=dict)
+    metadata: dict[str, dict[str, str]] = field(default_factory=dict)
+    events: list[Event] = field(default_factory=list)
+    status: str = "incomplete"
+    truncated: bool = False  #: the file ended without a valid footer (a killed writer)
+
+    def __getitem__(self, name: str) -> Signal:
+        return self.signals[name]

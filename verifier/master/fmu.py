@@ -1,0 +1,188 @@
+"""One FMU instance as the master drives it: model description checks, capability flags,
+the raw ctypes entry points for the step loop, and a logger that keeps the FMU's messages.
+
+fmpy's ``FMU2Slave`` loads the binary and declares the C signatures; the hot loop then calls
+the ctypes functions directly with value-reference and value arrays prepared once, so no
+Python lists are built per step and every status code is checked by the master itself.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import shutil
+import tempfile
+from collections import deque
+from pathlib import Path
+
+from fmpy import extract, platform, read_model_description, supported_platforms
+from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2CoSimulation)
+
+from ..errors import InputError, ToolError
+
+STATUS = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")
+SUPPORTED_TYPES = ("Real", "Integer", "Boolean")
+
+
+def sha256(path: str | Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+class FMUInstance:
+    """A co-simulation FMU instance named ``name`` loaded from ``fmu_path``.
+
+    Raises :class:`InputError` (naming ``where``, e.g. the SSD element) when the FMU is not
+    usable: not FMI 2.0, no co-simulation interface, no binary for this platform, needs an
+    external tool.
+    """
+
+    def __init__(self, name: str, fmu_path: str | Path, *, where: str = "",
+                 unzip_dir: str | Path | None = None):
+        self.name = name
+        self.path = Path(fmu_path)
+        self.where = where
+        label = f"{where}: component '{name}'" if where else f"component '{name}'"
+        try:
+            md = read_model_description(str(self.path), validate=False)
+        except Exception as exc:  # fmpy raises assorted errors for broken archives/XML
+            raise InputError(f"{label}: cannot read {self.path.name}: {exc}") from None
+        if md.fmiVersion != "2.0":
+            raise InputError(f"{label}: {self.path.name} is FMI {md.fmiVersion}; only FMI 2.0 "
+                             "co-simulation FMUs are supported")
+        cs = md.coSimulation
+        if cs is None:
+            raise InputError(f"{label}: {self.path.name} has no co-simulation interface "
+                             "(model exchange is not supported)")
+        if cs.needsExecutionTool:
+            raise InputError(f"{label}: {self.path.name} needs an external execution tool "
+                             "(needsExecutionTool=true), which this master cannot provide")
+        if platform not in supported_platforms(str(self.path)):
+            raise InputError(f"{label}: {self.path.name} has no binary for {platform}")
+        self.md = md
+        self.cs = cs
+        self.variables = {v.name: v for v in md.modelVariables}
+        self.units = {u.name: u for u in md.unitDefinitions}
+        self.stateful = len(md.derivatives) > 0
+        self.sha256 = sha256(self.path)
+        self._unzip_root = Path(unzip_dir) if unzip_dir else None
+        self.unzip_dir: str | None = None
+        self.slave: FMU2Slave | None = None
+        self.component = None
+        self.messages: deque[tuple[int, str]] = deque(maxlen=50)
+        self.worst_status = 0
+
+    # -- structure -----------------------------------------------------------------------
+    def outputs(self) -> list:
+        return [v for v in self.md.modelVariables if v.causality == "output"
+                and v.type in SUPPORTED_TYPES]
+
+    def inputs(self) -> list:
+        return [v for v in self.md.modelVariables if v.causality == "input"
+                and v.type in SUPPORTED_TYPES]
+
+    def initial_dependencies(self) -> dict[str, list[str] | None]:
+        """Output name -> names of the inputs it depends on in initialization mode
+        (``None`` = the ``dependencies`` attribute is missing: depends on all inputs)."""
+        out: dict[str, list[str] | None] = {}
+        inputs = {v.name for v in self.inputs()}
+        for u in self.md.initialUnknowns:
+            if u.variable.causality != "output":
+                continue
+            if u.dependencies is None:
+                out[u.variable.name] = None
+            else:
+                out[u.variable.name] = [d.name for d in u.dependencies if d.name in inputs]
+        return out
+
+    # -- lifecycle -----------------------------------------------------------------------
+    def load(self) -> None:
+        root = self._unzip_root or Path(tempfile.mkdtemp(prefix="fmu-"))
+        target = root / self.name
+        try:
+            self.unzip_dir = extract(str(self.path), unzipdir=str(target))
+            self.slave = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzip_dir,
+                                   modelIdentifier=self.cs.modelIdentifier,
+                                   instanceName=self.name)
+        except Exception as exc:
+            raise ToolError(f"component '{self.name}': cannot load {self.path.name}: {exc}") \
+                from None
+        dll = self.slave.dll
+        # the raw entry points; fmpy has set their argtypes/restype
+        self.f_doStep = dll.fmi2DoStep
+        self.f_getReal, self.f_setReal = dll.fmi2GetReal, dll.fmi2SetReal
+        self.f_getInteger, self.f_setInteger = dll.fmi2GetInteger, dll.fmi2SetInteger
+        self.f_getBoolean, self.f_setBoolean = dll.fmi2GetBoolean, dll.fmi2SetBoolean
+
+    def instantiate(self) -> None:
+        from fmpy.logging import addLoggerProxy
+
+        def logger(env, instance, status, category, message):
+            text = message.decode("utf-8", "replace") if message else ""
+            self.messages.append((int(status), text))
+
+        cb = fmi2CallbackFunctions()
+        cb.logger = fmi2CallbackLoggerTYPE(logger)
+        from fmpy import calloc, free
+        cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        addLoggerProxy(ctypes.byref(cb))
+        self._callbacks = cb
+        self._logger = logger  # keep the Python callable alive
+        resource = Path(self.unzip_dir, "resources").as_uri()
+        comp = self.slave.fmi2Instantiate(self.name.encode(), fmi2CoSimulation,
+                                          self.md.guid.encode(), resource.encode(),
+                                          ctypes.byref(cb), 0, 0)
+        if not comp:
+            raise ToolError(f"component '{self.name}': fmi2Instantiate failed"
+                            f"{self.last_message()}")
+        self.component = comp
+        self.slave.component = comp
+        self.slave.callbacks = cb
+
+    def last_message(self) -> str:
+        return f": {self.messages[-1][1]}" if self.messages else ""
+
+    def call(self, what: str, status: int) -> int:
+        """Check the status of a non-hot-path call; raise FMUStatusError above Warning."""
+        if status > self.worst_status:
+            self.worst_status = status
+        if status > 1:
+            raise FMUStatusError(self.name, what, status, self.last_message().lstrip(": "))
+        return status
+
+    def free(self) -> None:
+        if self.slave is not None:
+            try:
+                if self.component:
+                    self.slave.fmi2FreeInstance(self.component)
+            except Exception:
+                pass
+            try:
+                self.slave.freeLibrary()
+            except Exception:
+                pass
+            self.slave = None
+            self.component = None
+        if self.unzip_dir and self._unzip_root is None:
+            shutil.rmtree(Path(self.unzip_dir).parent, ignore_errors=True)
+
+
+class FMUStatusError(Exception):
+    """An FMU returned Discard, Error or Fatal."""
+
+    def __init__(self, component: str, function: str, status: int, message: str = ""):
+        self.component = component
+        self.function = function
+        self.status = status
+        self.message = message
+        text = f"{component}: {function} returned fmi2{STATUS[status]}"
+        super().__init__(text + (f" ({message})" if message else ""))
+
+    @property
+    def kind(self) -> str:
+        return STATUS[self.status].lower()

@@ -1,0 +1,117 @@
+"""The fixed-step loop over a prepared plan: the hot path of the master.
+
+For each macro step k (t_k = t0 + k h, computed, never accumulated):
+
+1. routes marked "start" are applied (Jacobi: all of them; derived Gauss-Seidel: the cut
+   inputs of stateful components), so they carry the outputs at t_k;
+2. each component in order: its "before" routes (outputs of components that already stepped,
+   i.e. at t_k+1), ``fmi2SetReal/Integer/Boolean`` of its connected inputs, the log message and
+   result row of communication point k (outputs at t_k and the inputs just set),
+   ``fmi2DoStep(t_k, h)``, ``fmi2GetReal/Integer/Boolean`` of its outputs (now at t_k+1).
+
+So in step mode a component only ever sees set -> doStep -> get: no ``fmi2Get`` follows an
+``fmi2Set`` without a ``fmi2DoStep`` in between. Status codes are checked after every call;
+Discard, Error and Fatal stop the run (:class:`StepFailure`); Warning becomes an event.
+"""
+
+from __future__ import annotations
+
+from .fmu import STATUS
+
+MAX_WARNING_EVENTS = 20
+
+
+class StepFailure(Exception):
+    """An FMU call in the loop returned Discard/Error/Fatal at step ``k``; ``position`` is the
+    index in the order of the component, ``emitted`` whether its point k was already logged."""
+
+    def __init__(self, k: int, position: int, component: str, function: str, status: int,
+                 emitted: bool):
+        self.k = k
+        self.position = position
+        self.component = component
+        self.function = function
+        self.status = status
+        self.emitted = emitted
+        super().__init__(f"{component}: {function} returned fmi2{STATUS[status]}")
+
+
+def run_steps(comps, k_first: int, k_end: int, t0: float, h: float, on_warning,
+              stop_flag=None) -> int:
+    """Run macro steps ``k_first .. k_end-1``; returns the index of the communication point
+    reached (k_end, or k+1 when ``stop_flag`` - a (buffer, index) pair such as the plant's
+    ``fallen`` output - became true after step k). Raises :class:`StepFailure`."""
+    # Flatten what the loop touches into tuples once: attribute lookups are the main cost
+    # of a Python loop.
+    rows = []
+    for pos, c in enumerate(comps):
+        r, i, b = c.real, c.integer, c.boolean
+        inst = c.inst
+        rows.append((
+            pos, c.name, inst.component,
+            c.before_routes, c.before_routes_tf,
+            inst.f_setReal if r.n_in else None, r.vr_in, r.n_in, r.inp,
+            inst.f_setInteger if i.n_in else None, i.vr_in, i.n_in, i.inp,
+            inst.f_setBoolean if b.n_in else None, b.vr_in, b.n_in, b.inp,
+            inst.f_getReal if r.n_out else None, r.vr_out, r.n_out, r.out,
+            inst.f_getInteger if i.n_out else None, i.vr_out, i.n_out, i.out,
+            inst.f_getBoolean if b.n_out else None, b.vr_out, b.n_out, b.out,
+            inst.f_doStep, c.emit,
+        ))
+    start_routes = [rt for c in comps for rt in c.start_routes]
+    start_routes_tf = [rt for c in comps for rt in c.start_routes_tf]
+    flag_buf, flag_idx = stop_flag if stop_flag else (None, 0)
+
+    for k in range(k_first, k_end):
+        t = t0 + k * h
+        for d, di, s, si in start_routes:
+            d[di] = s[si]
+        for d, di, s, si, f, o in start_routes_tf:
+            d[di] = s[si] * f + o
+        for (pos, name, ptr, routes, routes_tf,
+             set_r, vri_r, ni_r, in_r, set_i, vri_i, ni_i, in_i, set_b, vri_b, ni_b, in_b,
+             get_r, vro_r, no_r, out_r, get_i, vro_i, no_i, out_i, get_b, vro_b, no_b, out_b,
+             do_step, emit) in rows:
+            for d, di, s, si in routes:
+                d[di] = s[si]
+            for d, di, s, si, f, o in routes_tf:
+                d[di] = s[si] * f + o
+            if set_r is not None:
+                st = set_r(ptr, vri_r, ni_r, in_r)
+                if st:
+                    _check(st, k, pos, name, "fmi2SetReal", False, on_warning, t)
+            if set_i is not None:
+                st = set_i(ptr, vri_i, ni_i, in_i)
+                if st:
+                    _check(st, k, pos, name, "fmi2SetInteger", False, on_warning, t)
+            if set_b is not None:
+                st = set_b(ptr, vri_b, ni_b, in_b)
+                if st:
+                    _check(st, k, pos, name, "fmi2SetBoolean", False, on_warning, t)
+            emit(k, t)
+            st = do_step(ptr, t, h, 1)
+            if st:
+                _check(st, k, pos, name, "fmi2DoStep", True, on_warning, t)
+            if get_r is not None:
+                st = get_r(ptr, vro_r, no_r, out_r)
+                if st:
+                    _check(st, k, pos, name, "fmi2GetReal", True, on_warning, t + h)
+            if get_i is not None:
+                st = get_i(ptr, vro_i, no_i, out_i)
+                if st:
+                    _check(st, k, pos, name, "fmi2GetInteger", True, on_warning, t + h)
+            if get_b is not None:
+                st = get_b(ptr, vro_b, no_b, out_b)
+                if st:
+                    _check(st, k, pos, name, "fmi2GetBoolean", True, on_warning, t + h)
+        if flag_buf is not None and flag_buf[flag_idx]:
+            return k + 1
+    return k_end
+
+
+def _check(status: int, k: int, pos: int, name: str, function: str, emitted: bool,
+           on_warning, t: float) -> None:
+    if status == 1:
+        on_warning(name, function, t)
+        return
+    raise StepFailure(k, pos, name, function, status, emitted)

@@ -1,0 +1,129 @@
+"""The step plan: everything the hot loop touches, prepared once before the run.
+
+Per component: ctypes value-reference arrays and one value buffer per type laid out
+``[outputs..., connected inputs...]`` (``fmi2GetX`` writes the output part, ``fmi2SetX`` reads
+the input part, the log and the result recorder read the whole buffer). Connections become
+routes ``(destination buffer, index, source buffer, index[, factor, offset])`` split into
+those applied at the start of the macro step (Jacobi, and cut edges of the derived
+Gauss-Seidel order) and those applied just before their destination steps.
+
+The plan is plain data (buffers, indices, C function pointers), so the loop in
+:mod:`verifier.master.loop` could move to compiled code without changing the API.
+"""
+
+from __future__ import annotations
+
+import ctypes
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .fmu import FMUInstance
+
+_CT = {"Real": ctypes.c_double, "Integer": ctypes.c_int, "Boolean": ctypes.c_int}
+_NP = {"Real": np.float64, "Integer": np.int64, "Boolean": np.bool_}
+TYPES = ("Real", "Integer", "Boolean")
+
+
+@dataclass
+class TypedBuffer:
+    """Outputs and connected inputs of one type of one component."""
+
+    type: str
+    outputs: list            #: fmpy ModelVariables
+    inputs: list
+    vals: object = None      #: ctypes array [outputs..., inputs...]
+    out: object = None       #: view on the output part
+    inp: object = None       #: view on the input part
+    vr_out: object = None
+    vr_in: object = None
+
+    def __post_init__(self):
+        ct = _CT[self.type]
+        n_o, n_i = len(self.outputs), len(self.inputs)
+        self.vals = (ct * (n_o + n_i))()
+        size = ctypes.sizeof(ct)
+        self.out = (ct * n_o).from_buffer(self.vals, 0)
+        self.inp = (ct * n_i).from_buffer(self.vals, n_o * size)
+        self.vr_out = (ctypes.c_uint * n_o)(*[v.valueReference for v in self.outputs])
+        self.vr_in = (ctypes.c_uint * n_i)(*[v.valueReference for v in self.inputs])
+
+    @property
+    def n_out(self) -> int:
+        return len(self.outputs)
+
+    @property
+    def n_in(self) -> int:
+        return len(self.inputs)
+
+    def index_out(self, name: str) -> int:
+        return [v.name for v in self.outputs].index(name)
+
+    def index_in(self, name: str) -> int:
+        return [v.name for v in self.inputs].index(name)
+
+
+@dataclass
+class CompPlan:
+    """One component in the plan."""
+
+    name: str
+    inst: FMUInstance
+    buffers: dict[str, TypedBuffer]
+    start_routes: list = field(default_factory=list)   #: applied at the start of the step
+    before_routes: list = field(default_factory=list)  #: applied just before this one steps
+    start_routes_tf: list = field(default_factory=list)
+    before_routes_tf: list = field(default_factory=list)
+    channel: object = None                             #: verifier.log.Channel or None
+    record: dict[str, np.ndarray] = field(default_factory=dict)
+
+    @property
+    def real(self) -> TypedBuffer:
+        return self.buffers["Real"]
+
+    @property
+    def integer(self) -> TypedBuffer:
+        return self.buffers["Integer"]
+
+    @property
+    def boolean(self) -> TypedBuffer:
+        return self.buffers["Boolean"]
+
+    def fields(self):
+        """(variable, causality) in log/record order: Reals, Integers, Booleans; outputs
+        before inputs within each type."""
+        for t in TYPES:
+            b = self.buffers[t]
+            for v in b.outputs:
+                yield v, "output"
+            for v in b.inputs:
+                yield v, "input"
+
+    def allocate_record(self, n_rows: int) -> None:
+        for t in TYPES:
+            b = self.buffers[t]
+            self.record[t] = np.zeros((n_rows, b.n_out + b.n_in), dtype=_NP[t])
+            self._views = getattr(self, "_views", {})
+            self._views[t] = np.ctypeslib.as_array(b.vals) if (b.n_out + b.n_in) else None
+
+    def record_row(self, k: int) -> None:
+        for t, view in self._views.items():
+            if view is not None:
+                self.record[t][k] = view
+
+    def route_all(self) -> None:
+        for d, di, s, si in self.start_routes:
+            d[di] = s[si]
+        for d, di, s, si, f, o in self.start_routes_tf:
+            d[di] = s[si] * f + o
+        for d, di, s, si in self.before_routes:
+            d[di] = s[si]
+        for d, di, s, si, f, o in self.before_routes_tf:
+            d[di] = s[si] * f + o
+
+    def emit(self, k: int, t: float) -> None:
+        """Log and record the values held now as the communication point k (time t)."""
+        if self.channel is not None:
+            self.channel.write(t, self.real.vals[:], self.integer.vals[:], self.boolean.vals[:])
+        if self.record:
+            self.record_row(k)
