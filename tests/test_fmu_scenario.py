@@ -1,0 +1,74 @@
+"""Scenario FMU: every setpoint kind against its formula, the push pulse, parameter errors."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from test_fmu_support import FMI2_ERROR, Instance, built_fmus
+
+
+@pytest.fixture(scope="module")
+def scenario_fmu():
+    return built_fmus()[0]["Scenario"]
+
+
+def run(path, n=400, h=5e-3, **params):
+    inst = Instance(path, "scenario")
+    try:
+        inst.init(**params)
+        return inst.run(["x_ref", "push_force"], n, h)
+    finally:
+        inst.close()
+
+
+@pytest.mark.parametrize("params, formula", [
+    (dict(setpoint_kind=0, value=0.7), lambda t: np.full_like(t, 0.7)),
+    (dict(setpoint_kind=1, step_time=0.5, initial=-0.2, final=1.0),
+     lambda t: np.where(t < 0.5, -0.2, 1.0)),
+    (dict(setpoint_kind=2, offset=0.1, amplitude=0.5, period=0.8, phase=0.3),
+     lambda t: 0.1 + 0.5 * np.sin(2 * np.pi * t / 0.8 + 0.3)),
+    (dict(setpoint_kind=3, initial=0.2, ramp_start=0.4, slope=-0.5),
+     lambda t: 0.2 - 0.5 * np.maximum(0.0, t - 0.4)),
+], ids=["constant", "step", "sine", "ramp"])
+def test_setpoint_kinds(scenario_fmu, params, formula):
+    r = run(scenario_fmu, **params)
+    np.testing.assert_allclose(r["x_ref"], formula(r["time"]), rtol=1e-12, atol=1e-12)
+
+
+def test_table_interpolates_linearly_and_holds_beyond_the_ends(scenario_fmu):
+    pts_t, pts_x = [0.3, 0.8, 0.8, 1.5], [0.0, 1.0, 0.5, -0.5]  # includes a jump at 0.8 s
+    params = dict(setpoint_kind=4, table_n=4,
+                  **{f"table_t_{i + 1}": t for i, t in enumerate(pts_t)},
+                  **{f"table_x_{i + 1}": x for i, x in enumerate(pts_x)})
+    r = run(scenario_fmu, **params)
+    t = r["time"]
+    after_jump = t >= 0.8
+    expected = np.where(after_jump, np.interp(t, pts_t[2:], pts_x[2:]),
+                        np.interp(t, pts_t[:2], pts_x[:2]))
+    np.testing.assert_allclose(r["x_ref"], expected, atol=1e-12)
+    assert r["x_ref"][0] == 0.0 and r["x_ref"][-1] == -0.5
+
+
+def test_push_is_a_rectangular_pulse_at_the_current_time(scenario_fmu):
+    r = run(scenario_fmu, n=100, h=1e-3, push_time=0.02, push_duration=0.05, push_amplitude=4.0)
+    t = r["time"]
+    on = (t >= 0.02) & (t < 0.02 + 0.05)  # the same comparison at the same float times
+    np.testing.assert_array_equal(r["push_force"], np.where(on, 4.0, 0.0))
+    # impulse seen by a plant that holds the force over each 1 ms step: 4 N x 50 ms
+    assert r["push_force"][:-1].sum() * 1e-3 == pytest.approx(0.2)
+
+
+@pytest.mark.parametrize("params, message", [
+    (dict(setpoint_kind=7), "setpoint_kind must be"),
+    (dict(setpoint_kind=4, table_n=0), "table_n must be"),
+    (dict(setpoint_kind=4, table_n=2, table_t_1=1.0, table_t_2=0.5), "must not decrease"),
+    (dict(setpoint_kind=2, period=0.0), "period must be > 0"),
+])
+def test_bad_parameters_are_reported(scenario_fmu, params, message):
+    inst = Instance(scenario_fmu, "bad")
+    inst.slave.setupExperiment(startTime=0.0)
+    inst.set(**params)
+    inst.slave.enterInitializationMode()
+    assert inst.status_of("fmi2ExitInitializationMode") == FMI2_ERROR
+    assert any(message in m for m in inst.errors())
+    inst.slave.freeInstance()
