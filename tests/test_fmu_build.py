@@ -177,3 +177,19 @@ def test_cli_builds_and_reports_bad_input(tmp_path, capsys):
     assert main(["build", "--period", "-1 ms", "--only", "Controller",
                  "--out", str(tmp_path)]) == 2
     assert capsys.readouterr().err.count("\n") == 2
+
+
+def test_shipped_sources_rebuild_the_shipped_binary(fmus, tmp_path):
+    """sources/ is self-contained: compiling it alone gives the binary in the FMU, bit for bit."""
+    from verifier.build.compiler import compile_shared_library
+
+    with zipfile.ZipFile(fmus["Plant"]) as zf:
+        shipped = zf.read("binaries/linux64/Plant.so")
+        src = tmp_path / "sources"
+        src.mkdir()
+        for name in zf.namelist():
+            if name.startswith("sources/"):
+                (src / name.split("/", 1)[1]).write_bytes(zf.read(name))
+    library, diagnostics = compile_shared_library(src, ["fmu_glue.c", "model.c"], "Plant.so")
+    assert diagnostics == ""
+    assert library.read_bytes() == shipped

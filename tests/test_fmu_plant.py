@@ -144,3 +144,20 @@ def test_imu_at_rest_reads_gravity(plant_fmu, v):
     r = run_plant(plant_fmu, 5, 1e-3)
     assert r["imu_ax"][-1] == 0.0
     assert r["imu_az"][-1] == pytest.approx(v.g, rel=1e-15)
+
+
+def test_variable_communication_steps_land_on_the_reference(plant_fmu, v):
+    """canHandleVariableCommunicationStepSize: uneven steps, same trajectory."""
+    steps = np.random.default_rng(1).uniform(1e-4, 7e-3, 300)
+    inst = Instance(plant_fmu, "plant")
+    try:
+        inst.init(theta0=0.1, ground_contact=False)
+        t, got = [0.0], [[inst.get(n) for n in STATES]]
+        for h in steps:
+            inst.step(float(h))
+            t.append(inst.time)
+            got.append([inst.get(n) for n in STATES])
+    finally:
+        inst.close()
+    ref = reference(v, [0.0, 0.1, 0.0, 0.0], t[-1], t_eval=np.array(t))
+    assert np.max(np.abs(np.array(got) - ref.y[:4].T)) < 1e-6

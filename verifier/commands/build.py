@@ -1,6 +1,9 @@
-"""``verify build``: generate, compile and package the FMUs of the closed loop."""
+"""``verify build``: generate, compile and package the FMUs of the closed loop, and write the
+SSP of the closed loop next to them when all four are built."""
 
 from __future__ import annotations
+
+from pathlib import Path
 
 from ..build import MODELS, build_fmus
 from ..design import DesignInputs, design_controller
@@ -34,4 +37,9 @@ def run(args) -> int:
     paths = build_fmus(vehicle, design, args.out, models=models)
     for name, path in paths.items():
         print(f"{name}: {path}")
+    if set(paths) == set(MODELS):
+        # the closed loop of the four FMUs, as the default system of `verify simulate`
+        from ..system.closed_loop import SYSTEM_NAME, export_ssp
+        ssp = export_ssp(paths, Path(args.out) / f"{SYSTEM_NAME}.ssp")
+        print(f"System: {ssp}")
     return 0
