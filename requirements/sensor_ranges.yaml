@@ -15,6 +15,15 @@ scenario:
   push: {time: 1 s, force: 10 N, duration: 0.5 s}
   parameters:
     controller.full_state: true
+search:
+  parameter: push.force
+  from: 0 N
+  to: 10 N
+  resolution: 0.1 N
+  minimum: 10 N
+  requirements: [gyro-range, gyro-raw-not-saturated]
+  text: Largest 0.5 s push at the centre of mass under which the gyroscope stays in range.
+  source: paper §IV-B, Fig 8
 requirements:
   - id: upright
     text: The vehicle does not fall under the push.
@@ -25,6 +34,8 @@ requirements:
     source: paper §IV-B
     always: {signal: plant.imu_omega, abs: true, below: 250 deg/s}
   - id: gyro-raw-not-saturated
-    text: The gyroscope's int16 output never reaches its saturation value 32767 LSB.
+    text: >-
+      The gyroscope's raw output never sits at its full-scale code, 250 °/s x 131 LSB/(°/s)
+      = 32750 LSB, where the sensor model saturates.
     source: paper §IV-B
-    always: {signal: sensors.gyro_raw, abs: true, below: 32766 LSB}
+    always: {signal: sensors.gyro_raw, abs: true, below: 32749 LSB}

@@ -121,8 +121,12 @@ def evaluate_requirement(req: Requirement, signals: dict, events=(), *, start: f
         # the data stop short of the window: the requirement cannot be shown to hold there
         why = f" ({status})" if status and status != "ok" else ""
         if req.check != "no_event" or res.passed:
+            before = "" if margin is None else (
+                f"; on the data before: margin {margin:+.4g} {req.unit}"
+                + ("" if res.worst_time is None else f" at t = {res.worst_time:.3f} s"))
             message = (f"the run ended at t = {t_end:.4f} s{why}, before the end of the window "
-                       f"at {t_until:g} s")
+                       f"at {t_until:g} s{before}")
+            res.details["margin_before_end"] = margin
         passed, margin = False, None
     plot = _plot_in_unit(res.plot, req)
     details = {k: (req.margin_in_unit(v) if k in ("max_distance", "distance_at_worst",

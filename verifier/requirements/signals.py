@@ -42,7 +42,7 @@ def fmi_unit_to_pint(name: str | None) -> str:
         return ""
     if name in _FMI_ALIASES:
         return _FMI_ALIASES[name]
-    text = re.sub(r"(?<=[A-Za-z])\.(?=[A-Za-z])", "*", name)
+    text = re.sub(r"(?<=[A-Za-z0-9)])\.(?=[A-Za-z(])", "*", name)
     text = re.sub(r"(?<=[A-Za-z])(-?\d+)", r"^\1", text)
     ureg.parse_units(text)  # raise early if pint cannot read it
     return text
