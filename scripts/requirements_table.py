@@ -31,7 +31,9 @@ def _load(results_dir: Path) -> list[dict]:
 
 
 def _margin(r: dict) -> str:
-    return "—" if r["margin"] is None else f"{r['margin']:+.3g} {r['unit']}".rstrip()
+    if r["margin"] is None:
+        return "— (run stopped)" if "the run ended" in r.get("message", "") else "—"
+    return f"{r['margin']:+.3g} {r['unit']}".rstrip()
 
 
 def _cell(text) -> str:
