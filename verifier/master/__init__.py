@@ -7,8 +7,8 @@ Gauss-Seidel order rule is documented in :mod:`verifier.master.graph`, the loop 
 """
 
 from ..log.data import Event, Signal
-from ..system.closed_loop import export_ssp
+from .export import export_scenario_ssp, export_ssp
 from .run import RunResult, default_ssp, model_parameters, simulate
 
-__all__ = ["simulate", "RunResult", "Signal", "Event", "export_ssp", "default_ssp",
+__all__ = ["simulate", "RunResult", "Signal", "Event", "export_ssp", "export_scenario_ssp", "default_ssp",
            "model_parameters"]

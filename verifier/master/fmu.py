@@ -145,6 +145,11 @@ class FMUInstance:
         self.slave.callbacks = cb
 
     def last_message(self) -> str:
+        """``": text"`` of the FMU's latest messages of Discard or worse (the model's reason
+        and the glue's summary), else of the latest message, else ``""``."""
+        bad = [text for status, text in self.messages if status >= 2][-2:]
+        if bad:
+            return ": " + "; ".join(bad)
         return f": {self.messages[-1][1]}" if self.messages else ""
 
     def call(self, what: str, status: int) -> int:

@@ -224,7 +224,7 @@ def _coerce(name: str, v, value, dims, inst, system, error) -> Any:
     """Value of override ``name`` in the FMU variable's own unit and type."""
     if v.causality not in ("parameter", "input") or v.variability == "constant" or \
             v.initial == "calculated":
-        raise error(f"{name} is a {v.causality} ({v.variability}, initial "
+        raise error(f"{name} is {_a(v.causality)} ({v.variability}, initial "
                     f"{v.initial or 'default'}); only parameters and inputs can be set")
     if v.type == "Boolean":
         if not isinstance(value, bool):
@@ -245,7 +245,7 @@ def _coerce(name: str, v, value, dims, inst, system, error) -> Any:
         raise error(f"cannot check the unit of {name}: '{unit}' is not defined by the FMU")
     if want is not None and got != want:
         if not got:
-            raise error(f"missing unit: {name} is in {unit}; write e.g. '{value} {unit}'")
+            raise error(f"missing unit: {name} is in {unit}; write e.g. '{value} {unit.replace('.', '*')}'")
         raise error(f"wrong dimension for {name} (in {unit}): got {_fmt_dims(got)}, "
                     f"expected {_fmt_dims(want)}")
     ud = _unit_def(inst, system, unit)
@@ -813,3 +813,7 @@ def _versions() -> dict[str, str]:
         except PackageNotFoundError:
             out[pkg] = "not installed"
     return out
+
+
+def _a(word: str) -> str:
+    return ("an " if word[:1] in "aeiou" else "a ") + word

@@ -113,6 +113,8 @@ def file_html(outcome, res: dict) -> str:
                  "</td></tr>")
     for k, v in res["tools"].items():
         parts.append(f"<tr><th>{_e(k)}</th><td>{_e(v)}</td></tr>")
+    for k, v in (res.get("log_tools") or {}).items():
+        parts.append(f"<tr><th>{_e(k)} (recorded in the log)</th><td>{_e(v)}</td></tr>")
     parts.append("</table></body></html>\n")
     return "\n".join(parts)
 

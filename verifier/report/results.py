@@ -63,6 +63,7 @@ def file_results(outcome, *, mode: str = "simulation", log: str | None = None,
                     "sweep_failed": sum(not p.passed for p in outcome.sweep),
                     "search_passed": None if search is None else search["passed"]},
         "tools": tool_versions(),
+        "log_tools": outcome.nominal.log_versions or None,
     }
 
 

@@ -36,7 +36,8 @@ def evaluate_log(rf: RequirementFile, log: str | Path) -> FileOutcome:
     from .runs import _event_dicts
     nominal = RunOutcome(name="log", values={}, status=rec.status, results=results,
                          log=str(log), sha256=sha256_of(log), end_time=max(ends, default=None),
-                         events=_event_dicts(rec.events), metadata_issues=rec.issues)
+                         events=_event_dicts(rec.events), metadata_issues=rec.issues,
+                         log_versions=dict(rec.metadata.get("versions") or {}))
     return FileOutcome(rf, nominal, [], None)
 
 

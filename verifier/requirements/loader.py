@@ -559,4 +559,10 @@ def scenario_with(node: Node, values: dict[str, Any], text: str | None = None) -
         else:
             block[head] = value
     scenario = parse_scenario(Node(doc, node.file, node.lines), "scenario")
+    if values and text is not None:
+        # the run's own scenario goes into its log, not the file's nominal one
+        import yaml
+        changes = ", ".join(f"{k} = {v}" for k, v in values.items())
+        text = (f"# {node.file} with {changes}\n"
+                + yaml.safe_dump(doc, sort_keys=False, allow_unicode=True))
     return replace(scenario, text=text)

@@ -45,6 +45,7 @@ class RunOutcome:
     events: list[dict] = field(default_factory=list)
     traces: dict = field(default_factory=dict, repr=False)   #: name -> (t, values) for plots
     metadata_issues: list[str] = field(default_factory=list)
+    log_versions: dict = field(default_factory=dict)   #: tool versions recorded in a log
 
     @property
     def passed(self) -> bool:

@@ -1,0 +1,85 @@
+"""``verify simulate SCENARIO.yaml --log run.mcap``: one co-simulation run, logged to MCAP.
+
+Exit codes: 0 when the run completed (or stopped because the vehicle fell, an event in the
+log), 1 when an FMU returned Discard/Error/Fatal (one line on stderr; the log is still
+valid and records the failure), 2 for bad input (nothing is written).
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from ..errors import InputError
+from ..scenario import SCHEMES, load_scenario_file
+from ..units import UnitParseError, parse_quantity
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("scenario", metavar="SCENARIO.yaml",
+                        help="YAML file with a top-level 'scenario:' block")
+    parser.add_argument("--log", metavar="FILE.mcap",
+                        help="MCAP log to write (default: <scenario name>.mcap)")
+    parser.add_argument("--no-log", action="store_true", help="do not write a log")
+    parser.add_argument("--ssp", metavar="FILE.ssp",
+                        help="system to run (default: fmus/build/BalancingRobot.ssp, built "
+                        "if missing)")
+    parser.add_argument("--scheme", choices=SCHEMES, help="master algorithm (default: the "
+                        "scenario's, else gauss-seidel)")
+    parser.add_argument("--order", metavar="A,B,C",
+                        help="explicit Gauss-Seidel order of the components")
+    parser.add_argument("--set", metavar="COMP.VAR=VALUE", action="append", default=[],
+                        help="parameter override with unit, e.g. plant.b_w='0.02 N*m*s/rad' "
+                        "(repeatable)")
+    parser.add_argument("--step", metavar="TIME", help="communication step, e.g. '1 ms'")
+    parser.add_argument("--duration", metavar="TIME", help="run length, e.g. '10 s'")
+    parser.add_argument("--vehicle", metavar="FILE",
+                        help="vehicle file whose parameters replace the FMUs' for this run")
+    parser.add_argument("--export-ssp", metavar="FILE.ssp",
+                        help="also write a stand-alone SSP of this scenario for other engines")
+
+
+def _time(text: str | None, option: str) -> float | None:
+    if text is None:
+        return None
+    try:
+        return parse_quantity(text, "s")
+    except UnitParseError as exc:
+        raise InputError(str(exc), field=option) from None
+
+
+def parse_sets(items: list[str]) -> dict[str, str]:
+    out: dict[str, str] = {}
+    for item in items:
+        name, sep, value = item.partition("=")
+        name = name.strip()
+        if not sep or not value.strip() or "." not in name:
+            raise InputError(f"expected COMPONENT.VARIABLE=VALUE, got {item!r}", field="--set")
+        out[name] = value.strip()
+    return out
+
+
+def run(args) -> int:
+    from ..master import export_scenario_ssp, simulate
+
+    scenario = load_scenario_file(args.scenario)
+    overrides = parse_sets(args.set)
+    step = _time(args.step, "--step")
+    duration = _time(args.duration, "--duration")
+    log = None if args.no_log else Path(args.log or Path(args.scenario).with_suffix(".mcap").name)
+    if log is not None and log.suffix != ".mcap":
+        raise InputError(f"the log must be an .mcap file, got {str(log)!r}", field="--log")
+    order = args.order.split(",") if args.order else None
+    result = simulate(scenario, ssp=args.ssp, log=log, scheme=args.scheme, order=order,
+                      parameters=overrides, step=step, duration=duration,
+                      vehicle=args.vehicle)
+    if args.export_ssp:
+        export_scenario_ssp(scenario, args.export_ssp, ssp=args.ssp, parameters=overrides)
+    where = f"; log {log}" if log is not None else ""
+    if result.status in ("completed", "fallen"):
+        extra = f" ({result.message})" if result.status == "fallen" else ""
+        print(f"{result.status}: {result.steps} steps of {result.step:g} s, {result.scheme} "
+              f"[{', '.join(result.order)}], t = {result.end_time:g} s{extra}{where}")
+        return 0
+    print(f"error: {result.message}{where}", file=sys.stderr)
+    return 1

@@ -1,0 +1,154 @@
+"""Export the closed loop, optionally with a scenario baked in, as a stand-alone SSP 1.0.
+
+The scenario's setpoint and push are parameters of ``Scenario.fmu``, its initial state and
+seed parameters of the plant and sensors, so the package holds the whole run: any SSP engine
+(ecos, fmpy.ssp, ...) reproduces it without this tool.
+
+Engines differ in how they apply parameter values: ecos applies an SSV parameter set only
+when asked (``--parameterSet default``) and ``fmpy.ssp.simulate_ssp`` never reads the SSD's
+parameter bindings. So :func:`export_scenario_ssp` also *bakes* the values in by default:
+each FMU whose parameters change is rebuilt from its spec with those values as compiled-in
+start values (same equations, same binary code, other defaults). The package then gives the
+same run with or without its SSV files being applied.
+"""
+
+from __future__ import annotations
+
+import shutil
+import tempfile
+from pathlib import Path
+from typing import Any
+
+from ..errors import InputError
+from ..scenario import Scenario, load_scenario_file, scenario_parameters
+from ..system import closed_loop
+from ..system.ssp_read import read_ssp
+
+
+def export_ssp(fmus: dict[str, Path], out_path: str | Path,
+               parameters: dict[str, Any] | None = None, *, scenario: Scenario | None = None,
+               start_time: float | None = None, stop_time: float | None = None) -> Path:
+    """Write the closed loop of ``fmus`` (``{"Plant": path, ...}`` as returned by
+    ``verifier.build.build_fmus``) to ``out_path``.
+
+    ``parameters`` (``component.variable`` -> SI value) become SSV parameter values;
+    ``scenario`` adds :func:`verifier.scenario.scenario_parameters` (setpoint, push, initial
+    state, seed, its overrides) and sets the DefaultExperiment to its start/stop time.
+    """
+    values: dict[str, Any] = {}
+    if scenario is not None:
+        values.update(scenario_parameters(scenario))
+        start_time = scenario.start if start_time is None else start_time
+        stop_time = scenario.stop if stop_time is None else stop_time
+    values.update(parameters or {})
+    return closed_loop.export_ssp(fmus, out_path, values or None,
+                                  start_time=0.0 if start_time is None else start_time,
+                                  stop_time=10.0 if stop_time is None else stop_time)
+
+
+def export_scenario_ssp(scenario: Scenario | str | Path, out_path: str | Path, *,
+                        ssp: str | Path | None = None,
+                        parameters: dict[str, Any] | None = None, bake: bool = True) -> Path:
+    """Re-package the closed loop of ``ssp`` (default: the project's) with ``scenario``.
+
+    The parameter values already bound in ``ssp`` are kept unless the scenario or
+    ``parameters`` change them. ``bake``: also compile the values into the FMUs' start
+    values (see the module docstring).
+    """
+    from .run import default_ssp
+
+    if not isinstance(scenario, Scenario):
+        scenario = load_scenario_file(scenario)
+    base = Path(ssp) if ssp is not None else default_ssp()
+    tmp = Path(tempfile.mkdtemp(prefix="verifier-export-"))
+    try:
+        system = read_ssp(base, tmp)
+        fmus = {}
+        for name, comp in system.components.items():
+            if name not in closed_loop.COMPONENTS:
+                raise InputError(f"component '{name}' is not part of the closed loop; only the "
+                                 "project's system can be re-exported with a scenario",
+                                 file=str(base))
+            fmus[closed_loop.COMPONENTS[name]] = comp.fmu_path
+        values = {f"{c.name}.{p.name}": p.value for c in system.components.values()
+                  for p in c.parameters.values()}
+        values.update(scenario_parameters(scenario))
+        values.update(_si_overrides(parameters or {}))
+        if bake:
+            fmus = bake_start_values(fmus, values, tmp / "baked")
+        return closed_loop.export_ssp(fmus, out_path, values, start_time=scenario.start,
+                                      stop_time=scenario.stop)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _si_overrides(parameters: dict[str, Any]) -> dict[str, Any]:
+    """CLI/API overrides (numbers, booleans or quantity text) as SI values."""
+    from ..scenario import override_value
+
+    out = {}
+    for key, raw in parameters.items():
+        try:
+            out[key] = override_value(raw)[0]
+        except ValueError as exc:
+            raise InputError(str(exc), field=key) from None
+    return out
+
+
+def _parse_start(var, text: str):
+    if var.type == "Boolean":
+        return text in ("true", "1")
+    if var.type == "Integer":
+        return int(text)
+    return float(text)
+
+
+def bake_start_values(fmus: dict[str, Path], values: dict[str, Any],
+                      out_dir: Path) -> dict[str, Path]:
+    """Rebuild the project FMUs (``{"Plant": path, ...}``) whose parameter start values differ
+    from ``values`` (``component.variable`` -> value in the FMU's units), keeping every other
+    start value of the given FMU. Unchanged FMUs are returned as they are."""
+    from dataclasses import replace
+
+    from fmpy import read_model_description
+
+    from ..build.builder import FMUS_DIR, MODELS, build_fmu, model_spec
+    from ..build.builder import resolve_design, resolve_vehicle
+    from ..errors import ToolError
+
+    vehicle = resolve_vehicle(None)
+    design = None
+    out: dict[str, Path] = {}
+    instance = {model: inst for inst, model in closed_loop.COMPONENTS.items()}
+    for model, path in fmus.items():
+        inst = instance[model]
+        md = read_model_description(str(path), validate=False)
+        current = {v.name: _parse_start(v, v.start) for v in md.modelVariables
+                   if v.causality == "parameter" and v.start is not None}
+        wanted = dict(current)
+        for key, value in values.items():
+            comp, _, var = key.partition(".")
+            if comp == inst and var in wanted:
+                wanted[var] = value
+        if wanted == current:
+            out[model] = path
+            continue
+        if model == "Controller" and design is None:
+            design = resolve_design(vehicle, None)
+        spec = model_spec(model, vehicle, design if model == "Controller" else None)
+        names = {v.name for v in spec.variables if v.causality == "parameter"}
+        if names != set(current):
+            raise ToolError(f"{Path(path).name} does not match the FMU spec of this tool "
+                            "version; cannot bake start values (rebuild with verify build)")
+        variables = []
+        for v in spec.variables:
+            if v.causality == "parameter":
+                value = wanted[v.name]
+                value = {"Real": float, "Integer": int, "Boolean": bool}[v.type](value)
+                v = replace(v, start=value)
+            variables.append(v)
+        spec = replace(spec, variables=tuple(variables))
+        spec.check()
+        out_dir.mkdir(parents=True, exist_ok=True)
+        out[model] = build_fmu(spec, FMUS_DIR / MODELS[model], out_dir)
+    return out
