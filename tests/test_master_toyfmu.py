@@ -11,7 +11,9 @@ One C file, three behaviours chosen at compile time:
 Every toy has a parameter ``fail_time``: ``fmi2DoStep`` at t >= fail_time returns
 ``fmi2Error`` (with a logger message), for the fault-injection tests. Also an Integer output
 ``steps`` (doStep count), a Boolean output ``positive`` (y > 0) and Integer/Boolean inputs
-``iu``/``bu`` copied to ``iy``/``by`` at each step.
+``iu``/``bu`` copied to ``iy``/``by`` at each step. In step mode an ``fmi2Get`` that follows an
+``fmi2Set`` without ``fmi2DoStep`` in between returns ``fmi2Error`` (the FMI 2.0 rule), so a
+run that completes shows the master obeys it.
 """
 
 from __future__ import annotations
@@ -39,9 +41,16 @@ typedef struct {
     int steps, iu, iy, bu, by;
     double time;
     int mode;  /* 0 instantiated, 1 init, 2 step, 3 terminated, 4 error */
+    int set_since_step;  /* an fmi2Set in step mode not yet followed by fmi2DoStep */
     fmi2CallbackFunctions cb;
     char name[64];
 } Inst;
+
+/* FMI 2.0: in step mode no fmi2Get may follow an fmi2Set without an fmi2DoStep between. */
+#define STRICT_GET(m) if ((m)->mode == 2 && (m)->set_since_step) { \
+    (m)->cb.logger((m)->cb.componentEnvironment, (m)->name, fmi2Error, "logStatusError", \
+                   "fmi2Get after fmi2Set without fmi2DoStep"); return fmi2Error; }
+#define MARK_SET(m) if ((m)->mode == 2) (m)->set_since_step = 1;
 
 static void upd(Inst *m) {
 #if TOY_MODE == 2
@@ -83,32 +92,32 @@ fmi2Status fmi2Terminate(fmi2Component c) { ((Inst*)c)->mode = 3; return fmi2OK;
 fmi2Status fmi2Reset(fmi2Component c) { return fmi2Error; }
 
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Real v[]) {
-    Inst *m = c; upd(m);
+    Inst *m = c; STRICT_GET(m) upd(m);
     for (size_t i = 0; i < n; i++) { if (vr[i] >= NREAL) return fmi2Error; v[i] = m->r[vr[i]]; }
     return fmi2OK; }
 fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Integer v[]) {
-    Inst *m = c;
+    Inst *m = c; STRICT_GET(m)
     for (size_t i = 0; i < n; i++) {
         if (vr[i] == VR_STEPS) v[i] = m->steps; else if (vr[i] == VR_IU) v[i] = m->iu;
         else if (vr[i] == VR_IY) v[i] = m->iy; else return fmi2Error; }
     return fmi2OK; }
 fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Boolean v[]) {
-    Inst *m = c; upd(m);
+    Inst *m = c; STRICT_GET(m) upd(m);
     for (size_t i = 0; i < n; i++) {
         if (vr[i] == VR_BU) v[i] = m->bu; else if (vr[i] == VR_BY) v[i] = m->by;
         else if (vr[i] == VR_POS) v[i] = m->r[VR_Y] > 0; else return fmi2Error; }
     return fmi2OK; }
 fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2String v[]) { return fmi2Error; }
 fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Real v[]) {
-    Inst *m = c;
+    Inst *m = c; MARK_SET(m)
     for (size_t i = 0; i < n; i++) { if (vr[i] >= NREAL) return fmi2Error; m->r[vr[i]] = v[i]; }
     return fmi2OK; }
 fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Integer v[]) {
-    Inst *m = c;
+    Inst *m = c; MARK_SET(m)
     for (size_t i = 0; i < n; i++) { if (vr[i] == VR_IU) m->iu = v[i]; else return fmi2Error; }
     return fmi2OK; }
 fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Boolean v[]) {
-    Inst *m = c;
+    Inst *m = c; MARK_SET(m)
     for (size_t i = 0; i < n; i++) { if (vr[i] == VR_BU) m->bu = v[i]; else return fmi2Error; }
     return fmi2OK; }
 fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2String v[]) { return fmi2Error; }
@@ -138,7 +147,7 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean nos) 
     m->r[VR_Y] = m->r[VR_K] * m->r[VR_U];
 #endif
     upd(m);
-    m->steps += 1; m->iy = m->iu; m->by = m->bu;
+    m->steps += 1; m->iy = m->iu; m->by = m->bu; m->set_since_step = 0;
     m->time = t + h;
     return fmi2OK; }
 fmi2Status fmi2CancelStep(fmi2Component c) { return fmi2Error; }
@@ -153,9 +162,11 @@ MODES = {"integrator": 0, "sampled": 1, "feedthrough": 2}
 
 
 def model_description(name: str, mode: str, guid: str, *, unit: str = "m",
-                      drop_dependencies: bool = False) -> str:
+                      drop_dependencies: bool = False, cs_attributes: str = "",
+                      fmi_version: str = "2.0", y_init: str | None = None) -> str:
     y_deps = {"integrator": "", "sampled": "", "feedthrough": "1"}[mode]
-    y_init = {"integrator": "4", "sampled": "1", "feedthrough": "1"}[mode]
+    if y_init is None:
+        y_init = {"integrator": "4", "sampled": "1", "feedthrough": "1"}[mode]
     y_dep_attr = "" if drop_dependencies else f' dependencies="{y_deps}"'
     y_init_attr = "" if drop_dependencies else f' dependencies="{y_init}"'
     deriv = ""
@@ -172,8 +183,8 @@ def model_description(name: str, mode: str, guid: str, *, unit: str = "m",
   <ScalarVariable name="x" valueReference="5" causality="local" variability="continuous" initial="calculated"><Real unit="m"/></ScalarVariable>
   <ScalarVariable name="dx" valueReference="6" causality="local" variability="continuous" initial="calculated"><Real/></ScalarVariable>"""
     return f"""<?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="{name}" guid="{guid}" numberOfEventIndicators="0">
- <CoSimulation modelIdentifier="{name}" canHandleVariableCommunicationStepSize="true"/>
+<fmiModelDescription fmiVersion="{fmi_version}" modelName="{name}" guid="{guid}" numberOfEventIndicators="0">
+ <CoSimulation modelIdentifier="{name}" canHandleVariableCommunicationStepSize="true"{cs_attributes}/>
  <UnitDefinitions>
   <Unit name="1"><BaseUnit/></Unit>
   <Unit name="m"><BaseUnit m="1"/></Unit>
@@ -238,6 +249,90 @@ def build_toy_fmu(out_dir: Path, name: str, mode: str, **md_options) -> Path:
         zf.writestr("modelDescription.xml", md)
         zf.write(so, f"binaries/linux64/{name}.so")
     return fmu
+
+
+def toy_ssp(out_dir: Path, components: dict, connections, parameters=None,
+            name: str = "Toys") -> Path:
+    """An SSP of toy FMUs: ``components`` maps instance -> mode or (mode, model options);
+    ``connections`` are (start element, start connector, end element, end connector)."""
+    from verifier.system.closed_loop import add_parameters, structure_from_fmus
+    from verifier.system.ssp_write import write_ssp
+
+    out_dir = Path(out_dir)
+    fmus = {}
+    for inst, spec in components.items():
+        mode, options = (spec, {}) if isinstance(spec, str) else spec
+        fmus[inst] = build_toy_fmu(out_dir, f"T_{inst}", mode, **options)
+    system = structure_from_fmus(name, fmus, connections)
+    if parameters:
+        add_parameters(system, parameters)
+    return write_ssp(system, out_dir / f"{name}.ssp")
+
+
+_PROJECT: dict = {}
+
+
+def project_fmus() -> dict:
+    """The project's four FMUs, built once per test process into a temporary directory."""
+    import tempfile
+
+    if "fmus" not in _PROJECT:
+        from verifier.build import build_fmus
+        out = Path(tempfile.mkdtemp(prefix="test-fmus-"))
+        _PROJECT["fmus"] = build_fmus(out_dir=out)
+        _PROJECT["dir"] = out
+    return _PROJECT["fmus"]
+
+
+def project_ssp() -> Path:
+    """The closed loop of :func:`project_fmus` as an SSP (default parameter values)."""
+    if "ssp" not in _PROJECT:
+        from verifier.master import export_ssp
+        fmus = project_fmus()
+        _PROJECT["ssp"] = export_ssp(fmus, _PROJECT["dir"] / "BalancingRobot.ssp")
+    return _PROJECT["ssp"]
+
+
+FAULT_C = r"""
+/* Fault injection: passes u through to y and fails fmi2DoStep from t = fail_time on. */
+#include "fmu_glue.h"
+
+fmi2Status model_init(ModelInstance *m) { (void)m; return fmi2OK; }
+
+fmi2Status model_step(ModelInstance *m, fmi2Real t, fmi2Real h)
+{
+    (void)h;
+    if (t >= m->v.fail_time - 1e-9) {
+        fmu_log(m, fmi2Error, "injected fault at t = %g s", t);
+        return fmi2Error;
+    }
+    return fmi2OK;
+}
+
+void model_outputs(ModelInstance *m) { m->v.y = m->v.u; }
+"""
+
+
+def fault_fmu(out_dir: Path) -> Path:
+    """``Fault.fmu`` built with the project's FMU glue and builder: Real input ``u``, output
+    ``y = u``, parameter ``fail_time`` [s]; ``fmi2DoStep`` at t >= fail_time logs the reason
+    and returns fmi2Error (the glue's own error path, as a real model failure would)."""
+    from verifier.build import ModelSpec, build_fmu
+    from verifier.build.spec import output, param, real_input
+
+    spec = ModelSpec(
+        model_identifier="Fault", model_name="Fault",
+        description="Test component that fails at a given time",
+        variables=(
+            real_input("u", 0.0, "rad", "Any signal"),
+            param("fail_time", 3.0, "s", "fmi2DoStep fails from this time on"),
+            output("y", "rad", "u, passed through", depends=("u",), initial_depends=("u",)),
+        ))
+    spec.check()
+    model_dir = Path(out_dir) / "fault_model"
+    model_dir.mkdir(parents=True, exist_ok=True)
+    (model_dir / "model.c").write_text(FAULT_C)
+    return build_fmu(spec, model_dir, Path(out_dir))
 
 
 if __name__ == "__main__":  # manual check: python tests/test_master_toyfmu.py DIR
