@@ -138,3 +138,24 @@ def test_failing_minimum_and_reports(tmp_path, stand_in):
     assert "Capability search" in html and html.count("data:image/png;base64,") >= 4
     md = (tmp_path / "out" / "report.md").read_text()
     assert "Sweep" in md and "Capability search" in md
+
+
+def test_input_error_in_a_worker_process_is_one_line_exit_2(tmp_path, monkeypatch, capsys):
+    from verifier.cli import main
+    from verifier.errors import InputError
+
+    def failing(rf, scenario, log_path, ssp=None):
+        if scenario.initial_state.get("theta", 0) > 0.3:
+            raise InputError("the master refused this point", file=rf.path, line=7,
+                             field="sweep")
+        return fake_simulate(rf, scenario, log_path, ssp)
+
+    monkeypatch.setattr(runs, "simulate_scenario", failing)
+    monkeypatch.setattr(runs, "resolve_system", lambda rf: "stand-in.ssp")
+    monkeypatch.setattr("verifier.requirements.signals.default_catalog",
+                        lambda system=None: CATALOG)
+    path = tmp_path / "tilt.yaml"
+    path.write_text(REQ, encoding="utf-8")
+    assert main([str(path), "--out", str(tmp_path / "o"), "--jobs", "2"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [f"error: {path}:7: sweep: the master refused this point"]

@@ -208,6 +208,12 @@ class RequirementFile:
 
     def bind(self, catalog: SignalCatalog) -> "RequirementFile":
         """Resolve signals and convert values to each signal's unit (in place)."""
+        for name in self.scenario.parameters:
+            path = f"scenario.parameters.{name}"
+            info = catalog.lookup(name, lambda msg: self.node.error(path, msg.replace(
+                "unknown signal", "unknown parameter")))
+            if info.causality not in ("parameter", "input"):
+                raise self.node.error(path, f"'{name}' is an {info.causality}, not a parameter")
         for req in self.requirements:
             _bind(self.node, req, catalog, self.scenario)
         self.bound = True

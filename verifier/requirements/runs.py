@@ -198,7 +198,32 @@ def run_point(rf: RequirementFile, name: str, values: dict, log_path: str | None
 _LOADED: dict[str, RequirementFile] = {}
 
 
-def _worker(args) -> RunOutcome:
+@dataclass
+class _Failure:
+    """An InputError/ToolError raised in a worker, carried back to the parent intact."""
+
+    kind: str
+    message: str
+    file: str | None = None
+    line: int | None = None
+    field: str | None = None
+
+    def reraise(self):
+        if self.kind == "input":
+            raise InputError(self.message, file=self.file, line=self.line, field=self.field)
+        raise ToolError(self.message)
+
+
+def _worker(args):
+    try:
+        return _worker_run(args)
+    except InputError as exc:
+        return _Failure("input", exc.message, exc.file, exc.line, exc.field)
+    except ToolError as exc:
+        return _Failure("tool", str(exc))
+
+
+def _worker_run(args) -> RunOutcome:
     path, name, values, log_path, only, keep_plots, traces, ssp = args
     rf = _LOADED.get(path)
     if rf is None:  # once per process: load and bind the file
@@ -212,20 +237,29 @@ def _worker(args) -> RunOutcome:
 def _run_many(tasks: list[tuple], jobs: int, progress: Callable | None) -> list[RunOutcome]:
     """Run worker tasks, in processes when jobs > 1; results in task order."""
     results: list[RunOutcome | None] = [None] * len(tasks)
+
+    def done(i, value):
+        if isinstance(value, _Failure):
+            value.reraise()
+        results[i] = value
+        if progress:
+            progress(value)
+
     if jobs <= 1 or len(tasks) == 1:
         for i, task in enumerate(tasks):
-            results[i] = _worker(task)
-            if progress:
-                progress(results[i])
+            done(i, _worker(task))
         return results  # type: ignore[return-value]
     import multiprocessing as mp
     ctx = mp.get_context("spawn" if os.name != "posix" else "fork")
     with ProcessPoolExecutor(max_workers=min(jobs, len(tasks)), mp_context=ctx) as pool:
         futures = [pool.submit(_worker, t) for t in tasks]
         for i, fut in enumerate(futures):
-            results[i] = fut.result()
-            if progress:
-                progress(results[i])
+            try:
+                done(i, fut.result())
+            except BaseException:
+                for f in futures:
+                    f.cancel()
+                raise
     return results  # type: ignore[return-value]
 
 
