@@ -187,11 +187,17 @@ def run_point(rf: RequirementFile, name: str, values: dict, log_path: str | None
                      log=log_path, end_time=end, events=_event_dicts(events))
     if log_path and Path(log_path).exists():
         out.sha256 = sha256_of(log_path)
+    from .evaluate import _values_in
     for sig in traces:
         if sig in run.signals:
             s = run.signals[sig]
-            out.traces[sig] = (np.asarray(s.t, float)[::10], np.asarray(s.values, float)[::10],
-                               s.unit)
+            # in the unit of the first requirement on this signal (deg rather than rad)
+            req = next((r for r in rf.requirements if sig in (r.signal, r.reference)), None)
+            values = _values_in(s, req.signal_unit) if req else np.asarray(s.values, float)
+            unit = s.unit
+            if req is not None and req.unit:
+                values, unit = req.value_in_unit(values), req.unit
+            out.traces[sig] = (np.asarray(s.t, float)[::10], np.asarray(values)[::10], unit)
     return out
 
 
@@ -287,7 +293,14 @@ class FileOutcome:
 
 def trace_signals(rf: RequirementFile) -> tuple[str, ...]:
     """Signals kept (decimated) from sweep points for the report's overlay plot."""
-    return tuple(rf.signals()[:2])
+    out: list[str] = []
+    for r in rf.requirements:
+        if r.check == "no_event":
+            continue  # a Boolean overlay says nothing the table does not
+        for name in (r.signal, r.reference):
+            if name and name not in out:
+                out.append(name)
+    return tuple(out[:3])
 
 
 def run_file(rf: RequirementFile, out_dir: str | Path, *, jobs: int | None = None,
