@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../verifier/requirements/schema.json
 # Section VII, Fig 16 of the paper: "The maximum angle at which the controller can
 # stabilize the vehicle is approximately 30°".
 id: initial_angle

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../verifier/requirements/schema.json
 # Section VII, Fig 17 of the paper: "The maximum stabilizable thrust force is about 4N",
 # for "impulsive thrust forces on the vehicle center of mass".
 #

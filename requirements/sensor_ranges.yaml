@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../verifier/requirements/schema.json
 # Section IV-B of the paper: the gyroscope range is chosen from Fig 8, the response of the
 # nonlinear model with the full state feedback LQR of §V-B to a 10 N push at the centre of
 # mass for 0.5 s, whose angular velocity peaks "close to 200°/s": the ±250°/s range of the

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../verifier/requirements/schema.json
 # Section II of the paper: the objective of the design.
 id: sine_tracking
 title: Sinusoidal position setpoint, 0.5 m amplitude, 15 s period

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../verifier/requirements/schema.json
 # Section VI-C, Fig 15 of the paper: the LQR with the Kalman filter tracks a 1 m amplitude
 # sine "respecting the imposed tolerances". Note that the setpoint's peak speed is
 # 1 m * 2 pi / 15 s = 0.419 m/s, i.e. 0.419 / 0.032 rad/s = 125 rpm at the wheel, more than
