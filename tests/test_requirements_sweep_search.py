@@ -159,3 +159,26 @@ def test_input_error_in_a_worker_process_is_one_line_exit_2(tmp_path, monkeypatc
     assert main([str(path), "--out", str(tmp_path / "o"), "--jobs", "2"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert err == [f"error: {path}:7: sweep: the master refused this point"]
+
+
+def test_an_fmu_error_in_a_run_is_a_tool_failure_exit_2(tmp_path, monkeypatch, capsys):
+    from verifier.cli import main
+
+    def erroring(rf, scenario, log_path, ssp=None):
+        run = fake_simulate(rf, scenario, log_path, ssp)
+        if scenario.initial_state.get("theta", 0) > 0.3:
+            run.status = "error"
+            run.events = [{"time": 1.0, "kind": "error", "message": "controller: fmi2Error"}]
+        return run
+
+    monkeypatch.setattr(runs, "simulate_scenario", erroring)
+    monkeypatch.setattr(runs, "resolve_system", lambda rf: "stand-in.ssp")
+    monkeypatch.setattr("verifier.requirements.signals.default_catalog",
+                        lambda system=None: CATALOG)
+    path = tmp_path / "tilt.yaml"
+    path.write_text(REQ.replace("search:", "xsearch:").split("xsearch:")[0]
+                    + REQ[REQ.index("requirements:"):], encoding="utf-8")
+    assert main([str(path), "--out", str(tmp_path / "o"), "--jobs", "1"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "status error" in err[0] and "fmi2Error" in err[0]
+    assert (tmp_path / "o" / "junit.xml").is_file()     # the reports are still written

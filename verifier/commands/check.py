@@ -86,13 +86,14 @@ def run(args) -> int:
     single = len(loaded) == 1
     base = Path(args.out) if args.out else Path("reports")
     progress = _Progress(sys.stderr.isatty())
-    all_results, links = [], {}
+    all_results, links, failures = [], {}, []
     try:
         for rf in loaded:
             out_dir = base if (single and args.out) else base / rf.stem
             outcome, info = verify_file(rf, out_dir, log=args.log, jobs=args.jobs,
                                         progress=progress)
             res = write_file_reports(outcome, out_dir, **info)
+            failures += outcome.tool_failures()
             all_results.append(res)
             links[res["file"]] = str(Path(rf.stem) / "index.html") if not single else ""
             _print_file(res, out_dir, progress)
@@ -102,6 +103,10 @@ def run(args) -> int:
         write_combined_reports(all_results, base, links)
         n = sum(r["passed"] for r in all_results)
         print(f"summary: {n}/{len(all_results)} files pass; combined report in {base}/")
+    if failures:   # reports are written, but the verdicts rest on a failed tool
+        print(f"error: {failures[0]}" + (f" (and {len(failures) - 1} more)"
+                                         if len(failures) > 1 else ""), file=sys.stderr)
+        return 2
     return 0 if all(r["passed"] for r in all_results) else 1
 
 

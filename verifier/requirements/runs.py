@@ -290,6 +290,28 @@ class FileOutcome:
         return (self.nominal.passed and all(p.passed for p in self.sweep)
                 and (self.search is None or self.search.passed))
 
+    def tool_failures(self) -> list[str]:
+        """Runs an FMU or the master aborted (status error/fatal): a tool failure, not a
+        verdict on the controller."""
+        out = []
+        for run in [self.nominal, *self.sweep]:
+            if run.status in TOOL_FAILURES:
+                msg = next((e["message"] for e in run.events if e.get("kind") in TOOL_FAILURES
+                            and e.get("message")), "")
+                out.append(f"run '{run.name}' of {self.rf.path} stopped with status "
+                           f"{run.status} at t = {run.end_time:g} s" + (f": {msg}" if msg else ""))
+        if self.search is not None:
+            for e in self.search.evaluations:
+                if e["status"] in TOOL_FAILURES:
+                    out.append(f"search run {self.search.parameter} = {e['value']:g} "
+                               f"{self.search.unit} of {self.rf.path} stopped with status "
+                               f"{e['status']}")
+        return out
+
+
+#: run statuses that mean the tool failed (fmi2Error/fmi2Fatal, a master error)
+TOOL_FAILURES = ("error", "fatal")
+
 
 def trace_signals(rf: RequirementFile) -> tuple[str, ...]:
     """Signals kept (decimated) from sweep points for the report's overlay plot."""
