@@ -118,6 +118,8 @@ def test_doctored_log_fails_at_the_known_time(doctored, tmp_path, capsys):
     html = (out / "index.html").read_text()
     assert "6.123 s" in md and "6.123" in html
     assert "data:image/png;base64," in html
+    # self-contained: no external scripts, styles or images
+    assert "<script" not in html and "<link" not in html and 'src="http' not in html
     assert res["log_sha256"] in html
 
 
