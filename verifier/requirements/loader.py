@@ -304,7 +304,12 @@ def vehicle_from_overrides(vehicle, node: Node | None = None):
     if node is not None:
         lines = {k[len("vehicle."):]: v for k, v in node.lines.items() if k.startswith("vehicle.")}
         lines[""] = node.line("vehicle")
-    return vehicle_from_node(Node(merged, node.file if node else "<vehicle>", lines))
+    try:
+        return vehicle_from_node(Node(merged, node.file if node else "<vehicle>", lines))
+    except InputError as exc:
+        if node is not None:
+            exc.field = f"vehicle.{exc.field}" if exc.field else "vehicle"
+        raise
 
 
 def _time(node: Node, path: str, raw) -> float:
