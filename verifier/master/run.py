@@ -330,7 +330,8 @@ def simulate(scenario: Scenario | str | Path | None = None, *, ssp: str | Path |
                                       unzip_dir=tmp / "fmu")
         _check_capabilities(insts)
         connections = _check_connections(system, insts)
-        values = _collect_parameters(system, insts, scenario, parameters, vehicle, design)
+        values = _collect_parameters(system, insts, scenario, parameters, vehicle, design,
+                                     implicit=scenario_given)
 
         names = list(system.components)
         edges = [(c.start_element, c.end_element) for c, *_ in connections]
@@ -389,9 +390,11 @@ def _check_capabilities(insts: dict[str, FMUInstance]) -> None:
                              line=_line(insts[users[1]].where))
 
 
-def _collect_parameters(system, insts, scenario: Scenario, overrides, vehicle, design):
-    """component -> {variable: value in FMU units}, and the source of each, in precedence:
-    SSV of the SSP < vehicle/design < scenario fields < scenario.parameters < overrides."""
+def _collect_parameters(system, insts, scenario: Scenario, overrides, vehicle, design,
+                        implicit: bool = True):
+    """component -> {variable: value in FMU units}, in precedence: SSV of the SSP <
+    vehicle/design < scenario fields (setpoint, push, initial state, seed; only when a scenario
+    was given, else the SSP's values stand) < scenario.parameters < overrides."""
     from ..scenario import override_value
 
     values: dict[str, dict[str, Any]] = {name: {} for name in insts}
@@ -443,10 +446,10 @@ def _collect_parameters(system, insts, scenario: Scenario, overrides, vehicle, d
             value = _to_si(insts[comp], system, v.unit, value) if v.type == "Real" else value
             apply(key, value, dims, lambda m: InputError(m, field="vehicle/design"))
 
-    implicit = scenario_parameters(Scenario(setpoint=scenario.setpoint, push=scenario.push,
-                                            initial_state=scenario.initial_state,
-                                            seed=scenario.seed))
-    for key, value in implicit.items():
+    derived = scenario_parameters(Scenario(setpoint=scenario.setpoint, push=scenario.push,
+                                           initial_state=scenario.initial_state,
+                                           seed=scenario.seed)) if implicit else {}
+    for key, value in derived.items():
         comp, _, var = key.partition(".")
         if comp not in insts:
             continue  # a foreign system without our scenario/plant/sensors components
