@@ -108,9 +108,12 @@ def test_log_holds_what_the_result_holds(loop_ssp, tmp_path):
         reader = make_reader(f)
         summary = reader.get_summary()
         assert {c.compression for c in summary.chunk_indexes} == {"zstd"}
+        validators = {}
         for schema, channel, message in reader.iter_messages(topics=["/plant"]):
             doc = json.loads(message.data)
-            jsonschema.validate(doc, json.loads(schema.data))
+            if schema.id not in validators:
+                validators[schema.id] = jsonschema.Draft202012Validator(json.loads(schema.data))
+            validators[schema.id].validate(doc)
             assert message.log_time == round(doc["t"] * 1e9)
 
 

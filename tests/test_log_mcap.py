@@ -1,0 +1,145 @@
+"""MCAP log writer and reader, checked with the independent ``mcap`` reader and jsonschema."""
+
+from __future__ import annotations
+
+import json
+import math
+import tracemalloc
+
+import jsonschema
+import numpy as np
+import pytest
+from mcap.reader import make_reader
+
+from verifier.errors import InputError
+from verifier.log import Field, LogWriter, read_log
+
+FIELDS = [Field("x", "Real", "m", "position"), Field("v", "Real", "m/s"),
+          Field("counts", "Integer", causality="input"), Field("flag", "Boolean")]
+
+
+def _write(path, n=100, chunk_size=256 * 1024, values=None, close=True):
+    w = LogWriter(path, chunk_size=chunk_size)
+    w.metadata("run", {"scheme": "jacobi", "steps": n})
+    ch = w.channel("plant", FIELDS)
+    for k in range(n):
+        x, v = values[k] if values is not None else (k * 0.1, -k / 3)
+        ch.write(k * 1e-3, (x, v), (k - 50,), (k % 3 == 0,))
+    w.event(n * 1e-3, "info", "plant", "done")
+    if close:
+        w.close({"status": "completed"})
+    return w
+
+
+def test_roundtrip_is_bit_exact(tmp_path):
+    rng = np.random.default_rng(0)
+    values = [(float(a), float(b)) for a, b in rng.normal(size=(200, 2)) * 10.0 ** rng.integers(
+        -300, 300, size=(200, 2))]
+    values[7] = (-0.0, 5e-324)
+    values[8] = (1.7976931348623157e308, 1 / 3)
+    _write(tmp_path / "a.mcap", 200, values=values)
+    d = read_log(tmp_path / "a.mcap")
+    assert d.status == "completed" and not d.truncated
+    got = d["plant.x"].values
+    np.testing.assert_array_equal(got, [x for x, _ in values])
+    assert math.copysign(1.0, got[7]) == -1.0
+    np.testing.assert_array_equal(d["plant.v"].values, [v for _, v in values])
+    np.testing.assert_array_equal(d["plant.counts"].values, np.arange(200) - 50)
+    assert d["plant.counts"].values.dtype == np.int64
+    np.testing.assert_array_equal(d["plant.flag"].values, np.arange(200) % 3 == 0)
+    np.testing.assert_array_equal(d["plant.x"].t, np.arange(200) * 1e-3)
+    assert d["plant.x"].unit == "m" and d["plant.x"].description == "position"
+    assert d.metadata["run"] == {"scheme": "jacobi", "steps": "200"}
+    assert [(e.kind, e.message) for e in d.events] == [("info", "done")]
+
+
+def test_non_finite_values_are_null_and_read_as_nan(tmp_path):
+    _write(tmp_path / "n.mcap", 3, values=[(math.nan, 1.0), (math.inf, -math.inf), (2.0, 3.0)])
+    d = read_log(tmp_path / "n.mcap")
+    x = d["plant.x"].values
+    assert math.isnan(x[0]) and math.isnan(x[1]) and x[2] == 2.0
+    with open(tmp_path / "n.mcap", "rb") as f:
+        msgs = [json.loads(m.data) for _, _, m in make_reader(f).iter_messages(["/plant"])]
+    assert msgs[0]["x"] is None and msgs[1]["v"] is None
+
+
+def test_independent_reader_schema_chunks_and_times(tmp_path):
+    _write(tmp_path / "c.mcap", 5000, chunk_size=16 * 1024)
+    with open(tmp_path / "c.mcap", "rb") as f:
+        reader = make_reader(f, validate_crcs=True)
+        header = reader.get_header()
+        summary = reader.get_summary()
+        assert header.profile == "balance-verifier"
+        assert len(summary.chunk_indexes) > 5
+        assert all(c.compression == "zstd" and c.compressed_size < c.uncompressed_size
+                   for c in summary.chunk_indexes)
+        schema = next(s for s in summary.schemas.values() if s.name == "verifier.plant")
+        assert schema.encoding == "jsonschema"
+        doc = json.loads(schema.data)
+        assert doc["properties"]["x"]["unit"] == "m"
+        assert doc["properties"]["counts"] == {"type": "integer", "causality": "input"}
+        n = 0
+        validator = jsonschema.Draft202012Validator(doc)
+        for _, channel, message in reader.iter_messages(topics=["/plant"]):
+            body = json.loads(message.data)
+            validator.validate(body)
+            assert message.log_time == message.publish_time == round(body["t"] * 1e9)
+            n += 1
+        assert n == 5000 == summary.statistics.channel_message_counts[channel.id]
+
+
+def test_partial_file_until_closed_and_truncation_tolerated(tmp_path):
+    path = tmp_path / "p.mcap"
+    w = _write(path, 3000, chunk_size=8 * 1024, close=False)
+    w.flush()
+    assert not path.exists() and w.partial.exists()
+    d = read_log(w.partial)  # a writer killed here: readable up to the last chunk
+    assert d.truncated and d.status == "incomplete" and len(d["plant.x"]) == 3000
+    w.close({"status": "completed"})
+    assert path.exists() and not w.partial.exists()
+    data = path.read_bytes()
+    cut = tmp_path / "cut.mcap"
+    cut.write_bytes(data[: len(data) // 2])
+    d = read_log(cut)
+    assert d.truncated and 0 < len(d["plant.x"]) < 3000
+    np.testing.assert_array_equal(d["plant.x"].values, np.arange(len(d["plant.x"])) * 0.1)
+    (tmp_path / "junk.mcap").write_bytes(b"not an mcap file at all")
+    with pytest.raises(InputError, match="not a readable MCAP"):
+        read_log(tmp_path / "junk.mcap")
+    with pytest.raises(InputError, match="no such log"):
+        read_log(tmp_path / "missing.mcap")
+
+
+def test_discard_leaves_nothing(tmp_path):
+    w = LogWriter(tmp_path / "d.mcap")
+    w.discard()
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_only_the_wallclock_record_differs_between_reruns(tmp_path):
+    import time
+    _write(tmp_path / "1.mcap", 500)
+    time.sleep(0.01)
+    _write(tmp_path / "2.mcap", 500)
+    a, b = (tmp_path / "1.mcap").read_bytes(), (tmp_path / "2.mcap").read_bytes()
+    assert len(a) == len(b) and a != b
+    diff = [i for i in range(len(a)) if a[i] != b[i]]
+    start = a.index(b"wallclock")
+    end = a.index(b"elapsed_s", start) + 60
+    assert start < diff[0] and diff[-1] < end
+    assert read_log(tmp_path / "1.mcap").metadata["wallclock"]["started_utc"].endswith("Z")
+
+
+def test_memory_does_not_grow_with_run_length(tmp_path):
+    def peak(n):
+        tracemalloc.start()
+        w = LogWriter(tmp_path / f"m{n}.mcap", chunk_size=64 * 1024)
+        ch = w.channel("plant", FIELDS)
+        for k in range(n):
+            ch.write(k * 1e-3, (k * 0.5, 1.0), (k,), (0,))
+        w.close({"status": "completed"})
+        _, top = tracemalloc.get_traced_memory()
+        tracemalloc.stop()
+        return top
+    small, large = peak(2000), peak(20000)
+    assert large < 2 * small
