@@ -25,7 +25,7 @@ def test_order_does_not_depend_on_listing_order_of_edges():
 def test_two_stateful_components_and_a_chain():
     edges = [("a", "b"), ("b", "c"), ("c", "a"), ("c", "d")]
     order, cut = gauss_seidel_order(["d", "c", "b", "a"], edges, stateful=["a", "c"])
-    assert order == ["c", "a", "b", "d"]  # stateful first (in listing order), then topological
+    assert order == ["c", "a", "d", "b"]  # stateful first, then the rest in listing order
     assert cut == {("b", "c"), ("c", "a")}
 
 
