@@ -2,24 +2,110 @@
 
 One sequential pass over the records (no reliance on the summary section), so a file cut
 short by a killed process is still read up to its last complete chunk (``truncated=True``).
+Chunk CRCs are checked. The independent ``mcap`` package reads the same files (tests).
 """
 
 from __future__ import annotations
 
+import io
 import json
 import struct
+import zlib
 from pathlib import Path
 
 import numpy as np
+from mcap.data_stream import ReadDataStream
 from mcap.exceptions import McapError
-from mcap.records import Channel, Footer, Message, Metadata, Schema
-from mcap.stream_reader import StreamReader
+from mcap.records import Channel, Footer, Metadata, Schema
 
 from ..errors import InputError
 from .data import Event, LogData, Signal
 from .writer import EVENTS_TOPIC, META_END
 
 _DTYPES = {"number": np.float64, "integer": np.int64, "boolean": np.bool_}
+
+
+_OP_SCHEMA, _OP_CHANNEL, _OP_MESSAGE, _OP_CHUNK = 0x03, 0x04, 0x05, 0x06
+_OP_METADATA, _OP_FOOTER = 0x0C, 0x02
+_MAGIC = b"\x89MCAP0\r\n"
+_HEAD = struct.Struct("<BQ")
+_U16 = struct.Struct("<H")
+_CHUNK = struct.Struct("<QQQII")  # start, end, uncompressed size, crc, compression length
+
+
+class _Truncated(Exception):
+    pass
+
+
+def _parse(cls, data: bytes, start: int, end: int):
+    return cls.read(ReadDataStream(io.BytesIO(data[start:end])))
+
+
+def _chunk_records(data: bytes, start: int, end: int) -> bytes:
+    _, _, size, crc, clen = _CHUNK.unpack_from(data, start)
+    pos = start + _CHUNK.size
+    compression = data[pos:pos + clen].decode()
+    pos += clen
+    (n,) = struct.unpack_from("<Q", data, pos)
+    payload = data[pos + 8:pos + 8 + n]
+    if compression == "zstd":
+        import zstandard
+        raw = zstandard.ZstdDecompressor().decompress(payload, max_output_size=size)
+    elif compression == "lz4":
+        import lz4.frame
+        raw = lz4.frame.decompress(payload)
+    elif compression == "":
+        raw = payload
+    else:
+        raise McapError(f"unsupported chunk compression {compression!r}")
+    if crc and zlib.crc32(raw) != crc:
+        raise McapError("chunk CRC mismatch")
+    return raw
+
+
+def _records(data: bytes):
+    """Records of an MCAP file held in memory. Messages (inside chunks) are yielded as
+    ``(channel id, data)`` tuples, parsed with one ``struct`` call each; schema, channel and
+    metadata records as mcap record objects; index and summary records are skipped. Parsing
+    this way instead of with mcap's generic record reader makes reading a 30 s run several
+    times faster. Raises :class:`_Truncated` where the file ends mid-record."""
+    if not data.startswith(_MAGIC):
+        raise McapError("not an MCAP file (bad magic)")
+    pos, total = len(_MAGIC), len(data)
+    while pos < total:
+        if pos + 9 > total:
+            raise _Truncated
+        opcode, length = _HEAD.unpack_from(data, pos)
+        body, nxt = pos + 9, pos + 9 + length
+        if nxt > total:
+            raise _Truncated
+        if opcode == _OP_CHUNK:
+            raw = _chunk_records(data, body, nxt)
+            p, size = 0, len(raw)
+            while p < size:
+                op, ln = _HEAD.unpack_from(raw, p)
+                b = p + 9
+                if op == _OP_MESSAGE:
+                    # channel_id u16, sequence u32, log_time u64, publish_time u64, data
+                    yield _U16.unpack_from(raw, b)[0], raw[b + 22:b + ln]
+                elif op == _OP_SCHEMA:
+                    yield _parse(Schema, raw, b, b + ln)
+                elif op == _OP_CHANNEL:
+                    yield _parse(Channel, raw, b, b + ln)
+                p = b + ln
+        elif opcode == _OP_MESSAGE:
+            yield _U16.unpack_from(data, body)[0], data[body + 22:nxt]
+        elif opcode == _OP_SCHEMA:
+            yield _parse(Schema, data, body, nxt)
+        elif opcode == _OP_CHANNEL:
+            yield _parse(Channel, data, body, nxt)
+        elif opcode == _OP_METADATA:
+            yield _parse(Metadata, data, body, nxt)
+        elif opcode == _OP_FOOTER:
+            yield Footer
+            return
+        pos = nxt
+    raise _Truncated
 
 
 def read_log(path: str | Path) -> LogData:
@@ -37,41 +123,43 @@ def read_log(path: str | Path) -> LogData:
     schemas: dict[int, dict] = {}
     channels: dict[int, tuple[str, list[str], dict]] = {}
     columns: dict[int, list] = {}
-    with open(path, "rb") as f:
-        reader = StreamReader(f, validate_crcs=True)
-        try:
-            for record in reader.records:
-                if isinstance(record, Message):
-                    columns[record.channel_id].append(record.data)
-                elif isinstance(record, Schema):
-                    if record.encoding == "jsonschema":
-                        schemas[record.id] = json.loads(record.data)
-                elif isinstance(record, Channel):
-                    if record.id in channels:
-                        continue  # repeated in the summary section
-                    schema = schemas.get(record.schema_id, {})
-                    props = schema.get("properties", {})
-                    channels[record.id] = (record.topic, list(props), props)
-                    columns[record.id] = []
-                elif isinstance(record, Metadata):
-                    data.metadata[record.name] = dict(record.metadata)
-                elif isinstance(record, Footer):
-                    break
-            else:
-                data.truncated = True
-        except (McapError, EOFError, ValueError, KeyError, struct.error) as exc:
-            if not channels and not data.metadata:
-                raise InputError(f"not a readable MCAP log: {exc}", file=str(path)) from None
-            data.truncated = True
+    raw = path.read_bytes()
+    try:
+        for record in _records(raw):
+            if isinstance(record, tuple):       # (channel id, message data)
+                columns[record[0]].append(record[1])
+            elif isinstance(record, Schema):
+                if record.encoding == "jsonschema":
+                    schemas[record.id] = json.loads(record.data)
+            elif isinstance(record, Channel):
+                if record.id in channels:
+                    continue  # repeated in the summary section
+                schema = schemas.get(record.schema_id, {})
+                props = schema.get("properties", {})
+                channels[record.id] = (record.topic, list(props), props)
+                columns[record.id] = []
+            elif isinstance(record, Metadata):
+                data.metadata[record.name] = dict(record.metadata)
+    except _Truncated:
+        data.truncated = True
+    except (McapError, EOFError, ValueError, KeyError, struct.error) as exc:
+        if not channels and not data.metadata:
+            raise InputError(f"not a readable MCAP log: {exc}", file=str(path)) from None
+        data.truncated = True
 
     for cid, (topic, names, props) in channels.items():
-        rows = [json.loads(m) for m in columns[cid]]
+        # one json.loads for the whole channel: much faster than one per message
+        rows = json.loads(b"[" + b",".join(columns[cid]) + b"]") if columns[cid] else []
         if topic == EVENTS_TOPIC:
             data.events = [Event(r["t"], r["kind"], r.get("component", ""),
                                  r.get("message", "")) for r in rows]
             continue
         component = topic.lstrip("/")
-        t = np.array([r["t"] for r in rows], dtype=np.float64)
+        # every message of a channel has the schema's keys in the schema's order
+        table = list(zip(*[r.values() for r in rows])) if rows else [()] * len(names)
+        keys = list(rows[0]) if rows else names
+        cols = dict(zip(keys, table))
+        t = np.array(cols.get("t", ()), dtype=np.float64)
         for name in names:
             if name == "t":
                 continue
@@ -80,9 +168,10 @@ def read_log(path: str | Path) -> LogData:
             if isinstance(jtype, list):
                 jtype = next(x for x in jtype if x != "null")
             dtype = _DTYPES.get(jtype, np.float64)
-            raw = [r[name] for r in rows]
+            raw = cols.get(name, ())
             if dtype is np.float64:
-                values = np.array([np.nan if v is None else v for v in raw], dtype=np.float64)
+                values = np.array([np.nan if v is None else v for v in raw], dtype=np.float64) \
+                    if None in raw else np.array(raw, dtype=np.float64)
             else:
                 values = np.array(raw, dtype=dtype)
             ftype = {"number": "Real", "integer": "Integer", "boolean": "Boolean"}.get(jtype,

@@ -132,25 +132,27 @@ class Channel:
             spec = {"Real": "%r", "Integer": "%d", "Boolean": "%s"}[f.type]
             parts.append(f'{json.dumps(f.name)}:{spec}')
         self._template = ",".join(parts) + "}"
+        self._slow = self._template.replace("%r", "%s", self.n_real + 1)
         self._names = [f.name for f in fields]
+        self._add = writer._mcap.add_message
 
     def encode(self, t: float, reals, ints=(), bools=()) -> bytes:
-        """JSON bytes of one message."""
-        reals = list(reals)
+        """JSON bytes of one message (``reals`` a list of floats, as ``ctypes_array[:]``)."""
+        if bools:
+            bools = [_JSON_BOOL[b != 0] for b in bools]
         # sum() is non-finite iff some value is (or the sum overflows: then the slow path
         # is taken needlessly but harmlessly)
         if reals and not math.isfinite(sum(reals)):
-            reals = [None if not math.isfinite(v) else v for v in reals]
-            values = [json.dumps(v) for v in reals]
-            text = self._template.replace("%r", "%s", self.n_real + 1)
-            return (text % (repr(t), *values, *ints,
-                            *[("false", "true")[b != 0] for b in bools])).encode()
-        return (self._template % (t, *reals, *ints,
-                                  *[("false", "true")[b != 0] for b in bools])).encode()
+            values = ["null" if not math.isfinite(v) else repr(v) for v in reals]
+            return (self._slow % (repr(t), *values, *ints, *bools)).encode()
+        return (self._template % (t, *reals, *ints, *bools)).encode()
 
     def write(self, t: float, reals, ints=(), bools=()) -> None:
         ns = round(t * 1e9)
-        self._writer._mcap.add_message(self.id, ns, self.encode(t, reals, ints, bools), ns)
+        self._add(self.id, ns, self.encode(t, reals, ints, bools), ns)
+
+
+_JSON_BOOL = ("false", "true")
 
 
 class LogWriter:

@@ -56,7 +56,7 @@ def run_steps(comps, k_first: int, k_end: int, t0: float, h: float, on_warning,
             inst.f_getReal if r.n_out else None, r.vr_out, r.n_out, r.out,
             inst.f_getInteger if i.n_out else None, i.vr_out, i.n_out, i.out,
             inst.f_getBoolean if b.n_out else None, b.vr_out, b.n_out, b.out,
-            inst.f_doStep, c.emit,
+            inst.f_doStep, c.emitter(),
         ))
     start_routes = [rt for c in comps for rt in c.start_routes]
     start_routes_tf = [rt for c in comps for rt in c.start_routes_tf]

@@ -127,3 +127,27 @@ class CompPlan:
             self.channel.write(t, self.real.vals[:], self.integer.vals[:], self.boolean.vals[:])
         if self.record:
             self.record_row(k)
+
+    def emitter(self):
+        """A fast equivalent of :meth:`emit` for the loop (everything bound once)."""
+        write = self.channel.write if self.channel is not None else None
+        rv, iv, bv = self.real.vals, self.integer.vals, self.boolean.vals
+        rows = [(self.record[t], self._views[t]) for t in TYPES
+                if self.record and self._views.get(t) is not None]
+
+        if write is not None and rows:
+            def emit(k, t):
+                write(t, rv[:], iv[:], bv[:])
+                for rec, view in rows:
+                    rec[k] = view
+        elif write is not None:
+            def emit(k, t):
+                write(t, rv[:], iv[:], bv[:])
+        elif rows:
+            def emit(k, t):
+                for rec, view in rows:
+                    rec[k] = view
+        else:
+            def emit(k, t):
+                pass
+        return emit
