@@ -63,9 +63,10 @@ def _rhs_factory(v):
     return rhs
 
 
-def reference(delay: int, duration=10.0, h=1e-3, theta0=0.2, step_time=2.0, final=0.3):
+def reference(delay: int, duration=10.0, h=1e-3, theta0=0.2, step_time=2.0, final=0.3,
+              vehicle=None):
     """Monolithic sampled-data run: states at t_k, k = 0..N, command with ``delay`` steps."""
-    v = load_vehicle()
+    v = vehicle or load_vehicle()
     K = np.asarray(design_controller(v).K, dtype=float)
     rhs = _rhs_factory(v)
     n = round(duration / h)
@@ -121,6 +122,26 @@ def test_jacobi_adds_one_step_of_latency(ssp, refs):
     assert np.max(np.abs(r["plant.x_t"].values - refs[1][:, 0])) < 1e-6
     assert np.max(np.abs(r["plant.theta"].values - refs[1][:, 1])) < 1e-6
     assert np.max(np.abs(r["plant.theta"].values - refs[0][:, 1])) > 1e-4
+
+
+def test_vehicle_override_applies_without_rebuilding(ssp, tmp_path):
+    # a heavier chassis and its own LQR design, set as parameters on the same FMUs
+    from importlib import resources
+    text = (resources.files("verifier").joinpath("data", "vehicle.yaml").read_text("utf-8")
+            .replace("mass: 0.5 kg", "mass: 0.8 kg").replace("com_distance: 0.06 m",
+                                                             "com_distance: 0.08 m"))
+    heavy_file = tmp_path / "heavy.yaml"
+    heavy_file.write_text(text)
+    heavy = load_vehicle(heavy_file)
+    assert heavy.m_b == 0.8 and heavy.l == 0.08
+    scen = scenario_from_text(LQR.replace("duration: 10 s", "duration: 3 s"))
+    r = simulate(scen, ssp=ssp, vehicle=heavy_file)
+    assert r.parameters["plant.m_b"] == 0.8
+    ref = reference(0, duration=3.0, vehicle=heavy)
+    assert np.max(np.abs(r["plant.theta"].values - ref[:, 1])) < 1e-6
+    assert np.max(np.abs(r["plant.x_t"].values - ref[:, 0])) < 1e-6
+    nominal = simulate(scen, ssp=ssp)
+    assert np.max(np.abs(nominal["plant.theta"].values - ref[:, 1])) > 1e-3
 
 
 PAPER_SINE = """
