@@ -144,6 +144,56 @@ def test_vehicle_override_applies_without_rebuilding(ssp, tmp_path):
     assert np.max(np.abs(nominal["plant.theta"].values - ref[:, 1])) > 1e-3
 
 
+CHAIN = """
+scenario:
+  duration: 2 s
+  initial_state: {theta: 3 deg}
+  setpoint: {kind: sine, amplitude: 0.2 m, period: 4 s}
+  parameters:
+    sensors.noise: false
+    sensors.gyro_bias: 0 rad/s
+"""
+
+
+@pytest.mark.parametrize("scheme, latency", [("gauss-seidel", 0), ("jacobi", 2)])
+def test_measurement_latency_is_one_step_per_boundary(ssp, scheme, latency):
+    """plant -> sensors -> controller: Jacobi adds one step at each of the two boundaries, so
+    the controller's gyro measurement at t_k is the plant's rate at t_k-2; the derived
+    Gauss-Seidel order adds none. (The gyro reading is the rate rounded to one LSB.)"""
+    r = simulate(scenario_from_text(CHAIN), ssp=ssp, scheme=scheme)
+    assert r.status == "completed"
+    lsb = 1.0 / load_vehicle().gyro_sensitivity
+    rate = r["plant.theta_dot"].values
+    measured = r["controller.y_theta_dot"].values
+    k = np.arange(5, len(rate))
+
+    def worst(d):
+        return np.max(np.abs(measured[k] - rate[k - d]))
+    assert worst(latency) <= 0.5 * lsb + 1e-12
+    for other in {0, 1, 2, 3} - {latency}:
+        assert worst(other) > 2 * lsb
+
+
+def test_falling_over_is_an_event_not_a_crash(ssp, tmp_path):
+    scen = tmp_path / "fall.yaml"
+    scen.write_text("scenario:\n  duration: 5 s\n  initial_state: {theta: 60 deg}\n")
+    log = tmp_path / "fall.mcap"
+    cp = subprocess.run([sys.executable, "-m", "verifier.cli", "simulate", str(scen), "--ssp",
+                         str(ssp), "--log", str(log)], capture_output=True, text=True)
+    assert cp.returncode == 0, cp.stderr
+    assert cp.stdout.startswith("fallen:")
+    data = read_log(log)
+    assert data.status == "fallen"
+    [event] = data.events
+    assert event.kind == "fallen" and event.component == "plant"
+    t_end = data["plant.theta"].t[-1]
+    assert event.time == t_end < 5.0
+    theta = data["plant.theta"].values
+    assert abs(theta[-1]) == pytest.approx(load_vehicle().ground_angle)
+    assert np.all(np.abs(theta[:-1]) < load_vehicle().ground_angle)
+    assert bool(data["plant.fallen"].values[-1]) and not data["plant.fallen"].values[:-1].any()
+
+
 PAPER_SINE = """
 scenario:
   duration: 30 s
