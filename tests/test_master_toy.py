@@ -219,6 +219,9 @@ def test_bad_run_settings(loop_ssp, kwargs, needle):
 
 
 def test_unsupported_fmus_are_refused(tmp_path):
+    me = toy_ssp(tmp_path / "me", {"a": ("sampled", {"interface": "ModelExchange"})}, [])
+    with pytest.raises(InputError, match="no co-simulation interface"):
+        simulate(Scenario(duration=0.01), ssp=me)
     tool = toy_ssp(tmp_path / "tool", {"a": ("sampled", {"cs_attributes":
                                                         ' needsExecutionTool="true"'})}, [])
     with pytest.raises(InputError, match="needsExecutionTool"):

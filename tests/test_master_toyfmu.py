@@ -163,8 +163,11 @@ MODES = {"integrator": 0, "sampled": 1, "feedthrough": 2}
 
 def model_description(name: str, mode: str, guid: str, *, unit: str = "m",
                       drop_dependencies: bool = False, cs_attributes: str = "",
-                      fmi_version: str = "2.0", y_init: str | None = None) -> str:
+                      fmi_version: str = "2.0", y_init: str | None = None,
+                      interface: str = "CoSimulation") -> str:
     y_deps = {"integrator": "", "sampled": "", "feedthrough": "1"}[mode]
+    if interface == "CoSimulation":
+        cs_attributes = ' canHandleVariableCommunicationStepSize="true"' + cs_attributes
     if y_init is None:
         y_init = {"integrator": "4", "sampled": "1", "feedthrough": "1"}[mode]
     y_dep_attr = "" if drop_dependencies else f' dependencies="{y_deps}"'
@@ -184,7 +187,7 @@ def model_description(name: str, mode: str, guid: str, *, unit: str = "m",
   <ScalarVariable name="dx" valueReference="6" causality="local" variability="continuous" initial="calculated"><Real/></ScalarVariable>"""
     return f"""<?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="{fmi_version}" modelName="{name}" guid="{guid}" numberOfEventIndicators="0">
- <CoSimulation modelIdentifier="{name}" canHandleVariableCommunicationStepSize="true"{cs_attributes}/>
+ <{interface} modelIdentifier="{name}"{cs_attributes}/>
  <UnitDefinitions>
   <Unit name="1"><BaseUnit/></Unit>
   <Unit name="m"><BaseUnit m="1"/></Unit>

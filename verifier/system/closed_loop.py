@@ -12,6 +12,7 @@
 
 from __future__ import annotations
 
+from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
@@ -70,7 +71,6 @@ def structure_from_fmus(name: str, fmus: dict[str, Path],
                         if b is not None and getattr(b, k)}
                 system.units[u.name] = Unit(u.name, exps, b.factor if b else 1.0,
                                             b.offset if b else 0.0)
-        comp._variables = {v.name: v for v in md.modelVariables}  # for parameters below
         system.components[inst] = comp
     for se, sc, ee, ec in connections:
         if se not in system.components or ee not in system.components:
@@ -83,6 +83,17 @@ def structure_from_fmus(name: str, fmus: dict[str, Path],
     return system
 
 
+@lru_cache(maxsize=32)
+def _variables_cached(path: str, mtime: float) -> dict:
+    md = read_model_description(path, validate=False)
+    return {v.name: v for v in md.modelVariables}
+
+
+def _variables(path) -> dict:
+    """Model variables by name of the FMU at ``path`` (read once per file version)."""
+    return _variables_cached(str(path), Path(path).stat().st_mtime)
+
+
 def add_parameters(system: SystemStructure, parameters: dict[str, Any]) -> None:
     """Bind ``component.variable`` -> value (SI) as SSV parameters, typed from the FMU."""
     from ..scenario import did_you_mean
@@ -93,7 +104,7 @@ def add_parameters(system: SystemStructure, parameters: dict[str, Any]) -> None:
             raise InputError(f"unknown component '{inst}'"
                              f"{did_you_mean(inst, system.components)}", field=key)
         comp = system.components[inst]
-        variables = comp._variables
+        variables = _variables(comp.fmu_path)
         if var not in variables:
             raise InputError(f"component {inst} has no variable '{var}'"
                              f"{did_you_mean(var, variables)}", field=key)
