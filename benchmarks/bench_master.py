@@ -97,7 +97,9 @@ def _sub(config: dict) -> dict:
     return json.loads(cp.stdout.strip().splitlines()[-1])
 
 
-def _ecos_binary() -> str | None:
+def _ecos_binary(work: Path) -> str | None:
+    """ecos' command line; the ecospy wheel ships it without the executable bit, so an
+    executable copy is made in ``work``."""
     exe = shutil.which("ecos")
     if exe:
         return exe
@@ -106,7 +108,12 @@ def _ecos_binary() -> str | None:
     except ImportError:
         return None
     path = Path(ecospy.__file__).parent / "binaries" / "ecos"
-    return str(path) if path.exists() else None
+    if not path.exists():
+        return None
+    copy = work / "ecos"
+    shutil.copyfile(path, copy)
+    copy.chmod(0o755)
+    return str(copy)
 
 
 def main() -> int:
@@ -138,7 +145,7 @@ def main() -> int:
             prof = _sub(dict(cfg, profile=True))
             res["fmu_share"] = prof.get("fmu_time", float("nan")) / prof["wall"]
             rows.append((f"master {scheme}, {'log' if logged else 'no log'}", res))
-    exe = _ecos_binary()
+    exe = _ecos_binary(work)
     if exe:
         res = min((_sub(dict(common, kind="ecos", ecos=exe, cwd=str(work)))
                    for _ in range(args.repeat)), key=lambda r: r["wall"])

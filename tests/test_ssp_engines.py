@@ -68,14 +68,21 @@ scenario:
 """
 
 
-def _ecos_binary() -> str:
+def _ecos_binary(work: Path) -> str:
+    """The ecos command line. The ecospy wheel ships it without the executable bit (and pip
+    puts its script copy in .venv/Scripts), so an executable copy is made in ``work``."""
     try:
         import ecospy
     except ImportError:
         pytest.skip("ecos is not installed (pip install ecospy; its binary needs libtbb12)")
     exe = shutil.which("ecos")
     if exe is None:
-        exe = str(Path(ecospy.__file__).parent / "binaries" / "ecos")
+        shipped = Path(ecospy.__file__).parent / "binaries" / "ecos"
+        if not shipped.is_file():
+            pytest.skip(f"ecospy has no ecos binary for this platform ({shipped})")
+        exe = str(work / "ecos")
+        shutil.copyfile(shipped, exe)
+        Path(exe).chmod(0o755)
     cp = subprocess.run([exe, "--version"], capture_output=True, text=True)
     if cp.returncode != 0:
         pytest.skip(f"the ecos binary does not run here (needs libtbb12?): "
@@ -95,7 +102,7 @@ def _read_ecos_csv(path: Path) -> tuple[list[str], np.ndarray]:
 
 
 def test_ecos_runs_the_exported_ssp_like_our_jacobi(tmp_path):
-    exe = _ecos_binary()
+    exe = _ecos_binary(tmp_path)
     scenario = scenario_from_text(LQG)
     ssp = export_scenario_ssp(scenario, tmp_path / "BalancingRobot.ssp", ssp=project_ssp())
     cp = subprocess.run([exe, "simulate", "--path", "BalancingRobot.ssp", "--stepSize",
