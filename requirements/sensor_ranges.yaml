@@ -1,30 +1,29 @@
 # yaml-language-server: $schema=../verifier/requirements/schema.json
 # Section IV-B of the paper: the gyroscope range is chosen from Fig 8, the response of the
 # nonlinear model with the full state feedback LQR of §V-B to a 10 N push at the centre of
-# mass for 0.5 s, whose angular velocity peaks "close to 200°/s": the ±250°/s range of the
-# MPU6050 "will not be saturated". The same experiment is run here: the controller FMU in
-# full-state mode (fed the true state, as the LQR of Fig 8), the sensor models still
-# running so that their raw output can be checked as well.
+# mass for 0.5 s, whose angular velocity peaks "close to 200°/s", so the ±250°/s range of the
+# MPU6050 "will not be saturated".
+#
+# Conditions of Fig 8. The paper sizes the gyroscope before it introduces the actuator model
+# (§IV-D), and models every perturbation as a torque T_d at the pivot (eq 13). Run that way,
+# with the pivot torque T_d = F l (plant.push_model = 1), no torque limit and an ideal torque
+# modulator, our plant peaks at about 193°/s, matching Fig 8's "close to 200°/s". With the
+# real actuator (0.167 N m, 5 ms) the same push makes the vehicle fall: see
+# sensor_ranges_actuator_limited.yaml.
 id: sensor_ranges
-title: Gyroscope range under the 10 N / 0.5 s push of Fig 8
+title: Gyroscope range under the 10 N / 0.5 s push of Fig 8 (conditions of the paper)
 source: paper §IV-B, Fig 8
 scenario:
-  duration: 10 s
+  duration: 6 s
   step: 1 ms
   seed: 1
   setpoint: {kind: constant, value: 0 m}
   push: {time: 1 s, force: 10 N, duration: 0.5 s}
   parameters:
-    controller.full_state: true
-search:
-  parameter: push.force
-  from: 0 N
-  to: 10 N
-  resolution: 0.1 N
-  minimum: 10 N
-  requirements: [gyro-range, gyro-raw-not-saturated]
-  text: Largest 0.5 s push at the centre of mass under which the gyroscope stays in range.
-  source: paper §IV-B, Fig 8
+    controller.full_state: true   # the LQR of Fig 8 is fed the true state
+    plant.push_model: 1           # pivot torque T_d = F l, eq 13
+    plant.torque_max: 100 N*m     # no actuator limit before §IV-D
+    plant.tau_m: 0 s              # ideal torque modulator
 requirements:
   - id: upright
     text: The vehicle does not fall under the push.

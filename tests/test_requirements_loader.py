@@ -1,10 +1,10 @@
 """Loading requirement files: schema, units to SI, the requirement's own unit, sweeps."""
 
-import json
 import math
 from pathlib import Path
 
 import jsonschema
+import numpy as np
 import pytest
 
 from verifier.errors import InputError
@@ -91,3 +91,25 @@ def test_errors_name_line_and_field():
                                               ("rad/s", "rad/s"), ("1", ""), (None, "")])
 def test_fmi_units(unit, pint_text):
     assert fmi_unit_to_pint(unit) == pint_text
+
+
+def test_run_that_stops_early_keeps_a_measured_violation_but_no_pass_margin():
+    """The robot fell at 2 s of a 20 s window: a bound already broken at 1 s is a measured
+    failure with its margin; a bound that held until 2 s fails with no margin."""
+    from types import SimpleNamespace
+
+    from verifier.requirements.evaluate import evaluate_requirement
+
+    rf = requirement_file_from_text(TEXT.replace("from: 2 s", "from: 0 s")).bind(CAT)
+    req = next(r for r in rf.requirements if r.id == "b")
+    t = np.arange(0, 2.0005, 1e-3)
+    over = np.where(np.abs(t - 1.0) < 1e-9, math.radians(300.0), math.radians(100.0))
+    signals = {"plant.imu_omega": SimpleNamespace(t=t, values=over, unit="rad/s")}
+    res = evaluate_requirement(req, signals, start=0.0, stop=20.0, step=1e-3, status="fallen")
+    assert not res.passed
+    assert res.margin == pytest.approx(250.0 - 300.0)  # in the requirement's unit, deg/s
+    assert res.worst_time == pytest.approx(1.0)
+    signals["plant.imu_omega"].values = np.full(t.shape, math.radians(100.0))
+    res = evaluate_requirement(req, signals, start=0.0, stop=20.0, step=1e-3, status="fallen")
+    assert not res.passed and res.margin is None
+    assert "ended at t = 2.0000 s" in res.message

@@ -123,7 +123,7 @@ def test_failing_minimum_and_reports(tmp_path, stand_in):
     rf = load_requirement_file(path).bind(CATALOG)
     out = run_file(rf, tmp_path / "out", jobs=2)
     assert not out.search.passed and not out.passed
-    res = write_file_reports(out, tmp_path / "out")
+    write_file_reports(out, tmp_path / "out")
     xml = JUnitXml.fromfile(str(tmp_path / "out" / "junit.xml"))
     names = {c.name: c for suite in xml for c in suite}
     # 2 nominal + 2 x 3 sweep points + 1 search

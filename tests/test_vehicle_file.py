@@ -3,7 +3,6 @@
 import math
 import subprocess
 import sys
-import textwrap
 from importlib import resources
 
 import pytest

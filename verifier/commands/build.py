@@ -7,8 +7,7 @@ from pathlib import Path
 
 from ..build import MODELS, build_fmus
 from ..design import DesignInputs, design_controller
-from ..errors import InputError
-from ..units import UnitParseError, parse_quantity
+from .options import positive_quantity
 from ..vehicle import load_vehicle
 
 
@@ -25,12 +24,7 @@ def add_arguments(parser) -> None:
 
 def run(args) -> int:
     vehicle = load_vehicle(args.vehicle)
-    try:
-        period = parse_quantity(args.period, "s")
-    except UnitParseError as exc:
-        raise InputError(str(exc), field="--period") from None
-    if not period > 0:
-        raise InputError(f"must be positive, got {args.period!r}", field="--period")
+    period = positive_quantity(args.period, "s", "--period")
     models = args.only or list(MODELS)
     design = design_controller(vehicle, DesignInputs(period=period)) \
         if "Controller" in models else None

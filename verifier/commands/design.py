@@ -7,8 +7,7 @@ import json
 import numpy as np
 
 from ..design import DesignInputs, design_controller
-from ..errors import InputError
-from ..units import UnitParseError, parse_quantity
+from .options import positive_quantity
 from ..vehicle import load_vehicle
 
 
@@ -22,12 +21,7 @@ def add_arguments(parser) -> None:
 
 def run(args) -> int:
     vehicle = load_vehicle(args.vehicle)
-    try:
-        period = parse_quantity(args.period, "s")
-    except UnitParseError as exc:
-        raise InputError(str(exc), field="--period") from None
-    if not period > 0:
-        raise InputError(f"must be positive, got {args.period!r}", field="--period")
+    period = positive_quantity(args.period, "s", "--period")
     design = design_controller(vehicle, DesignInputs(period=period))
     if args.format == "json":
         print(json.dumps(design.to_dict(), indent=1))

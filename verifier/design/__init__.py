@@ -121,7 +121,6 @@ def design_controller(vehicle: Vehicle | None = None, inputs: DesignInputs | Non
     inp = inputs or DesignInputs()
     A, B = linearize(v)
     B1 = B[:, :1]
-    n = A.shape[0]
 
     tf = transfer_function(v)
     num, den = _clean(tf.num[0][0]), _clean(tf.den[0][0])

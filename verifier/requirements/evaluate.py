@@ -127,7 +127,11 @@ def evaluate_requirement(req: Requirement, signals: dict, events=(), *, start: f
             message = (f"the run ended at t = {t_end:.4f} s{why}, before the end of the window "
                        f"at {t_until:g} s{before}")
             res.details["margin_before_end"] = margin
-        passed, margin = False, None
+        # a violation before the stop is a measured failure and keeps its margin; a pass on
+        # partial data proves nothing about the rest of the window, so it has none
+        passed = False
+        if margin is not None and margin >= 0:
+            margin = None
     plot = _plot_in_unit(res.plot, req)
     details = {k: (req.margin_in_unit(v) if k in ("max_distance", "distance_at_worst",
                                                   "worst_value") and v is not None else v)

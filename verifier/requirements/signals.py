@@ -16,7 +16,7 @@ import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..errors import InputError, ToolError
+from ..errors import ToolError
 from ..units import ureg
 
 #: FMI unit names whose spelling pint does not read as is
