@@ -16,7 +16,8 @@ import fmpy
 
 from ..errors import InputError, ToolError
 from ..vehicle import Vehicle, load_vehicle
-from .compiler import compile_shared_library, find_compiler, platform_folder
+from .compiler import (compile_for_platform, find_compiler, host_platform, resolve_platforms,
+                       zig_compiler)
 from .header import header_text
 from .model_description import model_description_xml
 from .package import write_fmu
@@ -83,10 +84,12 @@ def fmu_files(spec: ModelSpec, model_dir: Path) -> tuple[str, dict[str, bytes]]:
 
 
 def build_fmu(spec: ModelSpec, model_dir: Path, out_dir: Path,
-              compiler: list[str] | None = None) -> Path:
-    """Generate, compile and package one FMU into ``out_dir/<modelIdentifier>.fmu``."""
+              compiler: list[str] | None = None, platforms=None) -> Path:
+    """Generate, compile and package one FMU into ``out_dir/<modelIdentifier>.fmu``.
+
+    ``platforms``: FMI 2.0 platform folders to put binaries in (see :func:`build_fmus`).
+    """
     _, files = fmu_files(spec, model_dir)
-    folder, suffix = platform_folder()
     ident = spec.model_identifier
     with tempfile.TemporaryDirectory(prefix=f"fmu-{ident}-") as tmp:
         src = Path(tmp) / "sources"
@@ -95,16 +98,19 @@ def build_fmu(spec: ModelSpec, model_dir: Path, out_dir: Path,
             if name.startswith("sources/"):
                 (src / name.split("/", 1)[1]).write_bytes(data)
         c_files = sorted(n.split("/", 1)[1] for n in files if n.endswith(".c"))
-        library, diagnostics = compile_shared_library(src, c_files, ident + suffix, compiler)
-        if diagnostics:
-            warnings.warn(f"{ident}: {diagnostics}", CompilerWarning, stacklevel=2)
-        files[f"binaries/{folder}/{ident}{suffix}"] = library.read_bytes()
+        for folder in resolve_platforms(platforms):
+            library, filename, diagnostics = compile_for_platform(src, c_files, ident, folder,
+                                                                  compiler)
+            if diagnostics:
+                warnings.warn(f"{ident} ({folder}): {diagnostics}", CompilerWarning,
+                              stacklevel=2)
+            files[f"binaries/{folder}/{filename}"] = library
     return write_fmu(Path(out_dir) / f"{ident}.fmu", files)
 
 
 def build_fmus(vehicle: Vehicle | str | os.PathLike | None = None, design=None,
                out_dir: str | os.PathLike = "fmus/build", *, models=None,
-               compiler: list[str] | None = None) -> dict[str, Path]:
+               compiler: list[str] | None = None, platforms=None) -> dict[str, Path]:
     """Build the FMUs of the closed loop and return ``{name: path}``.
 
     Parameters
@@ -120,15 +126,29 @@ def build_fmus(vehicle: Vehicle | str | os.PathLike | None = None, design=None,
     models : iterable of str, optional
         Subset of :data:`MODELS` to build (default: all).
     compiler : list of str, optional
-        Compiler command; default :func:`verifier.build.compiler.find_compiler`.
+        Compiler command for the host platform; default
+        :func:`verifier.build.compiler.find_compiler`.
+    platforms : str or iterable of str, optional
+        FMI 2.0 platform folders to put binaries in: ``linux64``, ``win64`` (``<id>.dll``),
+        ``darwin64`` (``<id>.dylib``, universal x86-64 + arm64), or ``"all"``; a string may
+        list several separated by commas. Default: the host only (``linux64`` here). The host
+        binary comes from the system compiler, the others from ``zig cc`` (PyPI package
+        ``ziglang``, the ``cross`` extra); a missing ziglang is a ToolError before anything is
+        compiled.
     """
     v = resolve_vehicle(vehicle)
     names = list(models) if models is not None else list(MODELS)
     for name in names:
         if name not in MODELS:
             raise InputError(f"unknown FMU {name!r}; expected one of {', '.join(MODELS)}")
+    folders = resolve_platforms(platforms)
+    # find every compiler first, so a missing one fails before any FMU is half built
+    host = host_platform()
+    argv = (compiler or find_compiler()) if host in folders else None
+    for folder in folders:
+        if folder != host:
+            zig_compiler(folder)
     d = resolve_design(v, design) if "Controller" in names else design
-    argv = compiler or find_compiler()
     out = Path(out_dir)
-    return {name: build_fmu(model_spec(name, v, d), FMUS_DIR / MODELS[name], out, argv)
+    return {name: build_fmu(model_spec(name, v, d), FMUS_DIR / MODELS[name], out, argv, folders)
             for name in names}

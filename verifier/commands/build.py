@@ -6,6 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..build import MODELS, build_fmus
+from ..build.compiler import CROSS_INSTALL, PLATFORMS, resolve_platforms
 from ..design import DesignInputs, design_controller
 from .options import positive_quantity
 from ..vehicle import load_vehicle
@@ -20,15 +21,22 @@ def add_arguments(parser) -> None:
                         "design whose gains become the Controller's start values (default: 1 ms)")
     parser.add_argument("--only", metavar="NAME", action="append", choices=list(MODELS),
                         help="build only this FMU (repeatable): " + ", ".join(MODELS))
+    parser.add_argument("--platforms", metavar="LIST", default=None,
+                        help="FMI 2.0 platform folders to put binaries in, comma-separated: "
+                        f"{', '.join(PLATFORMS)}, or all (default: this machine's only, "
+                        "linux64 on Linux); the others are cross-compiled with zig cc and need "
+                        f"`{CROSS_INSTALL}`")
 
 
 def run(args) -> int:
+    platforms = resolve_platforms(args.platforms, field="--platforms") \
+        if args.platforms is not None else None
     vehicle = load_vehicle(args.vehicle)
     period = positive_quantity(args.period, "s", "--period")
     models = args.only or list(MODELS)
     design = design_controller(vehicle, DesignInputs(period=period)) \
         if "Controller" in models else None
-    paths = build_fmus(vehicle, design, args.out, models=models)
+    paths = build_fmus(vehicle, design, args.out, models=models, platforms=platforms)
     for name, path in paths.items():
         print(f"{name}: {path}")
     if set(paths) == set(MODELS):
