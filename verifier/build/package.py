@@ -23,6 +23,7 @@ def write_fmu(path: Path, files: dict[str, bytes]) -> Path:
                 info.create_system = 3  # unix, so the mode below is honoured everywhere
                 info.external_attr = (0o755 if name.startswith("binaries/") else 0o644) << 16
                 zf.writestr(info, files[name], compresslevel=9)
+        os.chmod(tmp, 0o644)  # mkstemp makes it owner-only; an FMU is meant to be shared
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
