@@ -12,6 +12,7 @@ from importlib import resources
 from pathlib import Path
 
 from .errors import InputError
+from .names import did_you_mean
 from .units import UnitParseError, parse_quantity
 from .yamlfile import Node, load_yaml, load_yaml_text
 
@@ -122,12 +123,6 @@ _SCHEMA: dict[str, dict[str, tuple[str, str, str]]] = {
 }
 
 
-def _close(name: str, options) -> str:
-    import difflib
-    best = difflib.get_close_matches(name, list(options), n=1)
-    return f" (did you mean '{best[0]}'?)" if best else ""
-
-
 def vehicle_from_node(node: Node) -> Vehicle:
     """Build a :class:`Vehicle` from a loaded YAML document, checking every key."""
     doc = node.value
@@ -137,14 +132,14 @@ def vehicle_from_node(node: Node) -> Vehicle:
     values: dict[str, float] = {}
     for section, entries in doc.items():
         if section not in _SCHEMA:
-            raise node.error(section, f"unknown section '{section}'{_close(section, _SCHEMA)}")
+            raise node.error(section, f"unknown section '{section}'{did_you_mean(section, _SCHEMA)}")
         if not isinstance(entries, dict):
             raise node.error(section, "expected a mapping of parameters")
         for key, raw in entries.items():
             path = f"{section}.{key}"
             spec = _SCHEMA[section].get(key)
             if spec is None:
-                raise node.error(path, f"unknown key '{key}'{_close(key, _SCHEMA[section])}")
+                raise node.error(path, f"unknown key '{key}'{did_you_mean(key, _SCHEMA[section])}")
             fname, unit, bound = spec
             values[fname] = _convert(node, path, raw, unit, bound)
     missing = [f"{s}.{k}" for s, ent in _SCHEMA.items() for k, (f, _, _) in ent.items()

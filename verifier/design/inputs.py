@@ -10,6 +10,7 @@ import math
 from dataclasses import dataclass, fields, replace
 
 from ..errors import InputError
+from ..names import did_you_mean
 from ..units import UnitParseError, parse_quantity
 
 RPM = 2 * math.pi / 60
@@ -88,10 +89,8 @@ def design_inputs_from_mapping(data: dict, *, base: DesignInputs | None = None, 
     for key, raw in data.items():
         sub = f"{path}.{key}"
         if key not in _KEYS:
-            import difflib
-            close = difflib.get_close_matches(key, list(_KEYS), n=1)
-            hint = f" (did you mean '{close[0]}'?)" if close else ""
-            raise err(sub, f"unknown design input '{key}'{hint}; known: {', '.join(_KEYS)}")
+            raise err(sub, f"unknown design input '{key}'{did_you_mean(key, _KEYS)}; "
+                           f"known: {', '.join(_KEYS)}")
         fname, unit = _KEYS[key]
         try:
             if isinstance(unit, tuple):
