@@ -36,6 +36,6 @@ requirements:
     source: paper §VII, Fig 16
     settles: {signal: plant.theta, target: 0 deg, band: 2 deg, within: 3 s}
   - id: wheel-speed
-    text: The angular velocity at the gearbox output does not exceed 110 rpm.
+    text: The angular velocity at the gearbox output (the wheel relative to the chassis) does not exceed 110 rpm.
     source: paper §IV-D
-    always: {signal: plant.wheel_speed_rpm, abs: true, below: 110 rpm}
+    always: {signal: plant.gearbox_speed_rpm, abs: true, below: 110 rpm}

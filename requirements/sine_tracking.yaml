@@ -24,6 +24,6 @@ requirements:
     source: paper §II
     no_event: {signal: plant.fallen}
   - id: wheel-speed
-    text: The angular velocity at the gearbox output does not exceed 110 rpm.
+    text: The angular velocity at the gearbox output (the wheel relative to the chassis) does not exceed 110 rpm.
     source: paper §IV-D
-    always: {signal: plant.wheel_speed_rpm, abs: true, below: 110 rpm}
+    always: {signal: plant.gearbox_speed_rpm, abs: true, below: 110 rpm}

@@ -44,7 +44,7 @@ def run_plant(path, n, h, **params):
         inst.init(**params)
         return inst.run(STATES + ["torque", "fallen", "imu_ax", "imu_az", "motor_angle",
                                   "motor_speed", "wheel_angle", "wheel_speed",
-                                  "wheel_speed_rpm", "imu_omega"], n, h)
+                                  "wheel_speed_rpm", "gearbox_speed_rpm", "imu_omega"], n, h)
     finally:
         inst.close()
 
@@ -110,6 +110,10 @@ def test_kinematic_outputs(plant_fmu, v):
                                v.gear_ratio * (r["x_t_dot"] / v.r_w - r["theta_dot"]),
                                rtol=1e-13, atol=1e-13)
     np.testing.assert_array_equal(r["imu_omega"], r["theta_dot"])
+    # the gearbox output turns with the chassis: its speed is the wheel's relative to it
+    np.testing.assert_allclose(r["gearbox_speed_rpm"],
+                               (r["x_t_dot"] / v.r_w - r["theta_dot"]) * 60 / (2 * np.pi),
+                               rtol=1e-13, atol=1e-12)
 
 
 def test_imu_specific_force_is_the_second_derivative_of_the_imu_position(plant_fmu, v):

@@ -201,6 +201,8 @@ void model_outputs(ModelInstance *m)
     /* encoder stator is on the chassis: it sees the wheel relative to the chassis */
     p->motor_angle = p->gear_ratio * (x[X] / p->r_w - x[TH]);
     p->motor_speed = p->gear_ratio * (x[XD] / p->r_w - x[THD]);
+    /* the motor's speed limit is at the gearbox output, which turns with the chassis */
+    p->gearbox_speed_rpm = (x[XD] / p->r_w - x[THD]) * 60.0 / (2.0 * PI);
     p->torque = wheel_torque(p, x[TM]);
     p->imu_omega = x[THD];
     /* IMU at p = (x_t + d sin th, r_w + d cos th); specific force = p_ddot - gravity */

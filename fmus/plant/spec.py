@@ -87,6 +87,12 @@ def spec(vehicle, design=None) -> ModelSpec:
                depends=("x_t_dot", "theta_dot"),
                initial_depends=("x_t_dot0", "theta_dot0", "theta0", "r_w", "gear_ratio",
                                 "ground_contact", "ground_angle")),
+        output("gearbox_speed_rpm", "rpm",
+               "Gearbox output speed relative to the chassis (x_t_dot/r_w - theta_dot), where "
+               "the motors' 110 rpm limit of section IV-D applies",
+               depends=("x_t_dot", "theta_dot"),
+               initial_depends=("x_t_dot0", "theta_dot0", "theta0", "r_w", "ground_contact",
+                                "ground_angle")),
         output("torque", "N.m", "Wheel torque T_w applied: modulator output after saturation",
                depends=("T_m",), initial_depends=("T_m0", "torque_max")),
         output("imu_omega", "rad/s", "Angular rate at the IMU (chassis pitch rate)",
