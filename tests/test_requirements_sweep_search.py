@@ -105,14 +105,19 @@ def test_search_brackets_the_true_capability(tmp_path, stand_in, jobs):
 
 
 def test_search_is_independent_of_jobs(tmp_path, stand_in):
+    """Same file, any worker count: the same trial values and the same capability."""
     path = tmp_path / "tilt.yaml"
     path.write_text(REQ, encoding="utf-8")
-    found = []
-    for jobs in (1, 3):
+    searches = []
+    for jobs in (1, 2, 3):
         rf = load_requirement_file(path).bind(CATALOG)
-        found.append(run_file(rf, tmp_path / f"o{jobs}", jobs=jobs).search.found)
-    # different bracketing steps, same answer to within the resolution
-    assert abs(found[0] - found[1]) <= 0.5
+        searches.append(run_file(rf, tmp_path / f"o{jobs}", jobs=jobs).search)
+    assert searches[0].found == searches[1].found == searches[2].found
+    assert searches[0].first_fail == searches[1].first_fail == searches[2].first_fail
+    trials = [[e["value"] for e in s.evaluations] for s in searches]
+    assert trials[0] == trials[1] == trials[2]
+    # and it is the true capability to within the resolution
+    assert math.radians(searches[0].found) < THRESHOLD <= math.radians(searches[0].first_fail)
 
 
 def test_failing_minimum_and_reports(tmp_path, stand_in):

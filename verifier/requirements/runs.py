@@ -5,9 +5,11 @@ MCAP, then evaluated. Points of a sweep and trial values of a search run in para
 processes (``jobs``, default: all cores); each worker re-loads the file, so only paths and
 quantity texts cross the process boundary, and results do not depend on ``jobs``.
 
-The search is a parallel bisection: with J workers, each round evaluates J values evenly
-spaced inside the current bracket [last pass, first fail] and shrinks the bracket to the
-pair around the first failure, until it is no wider than the resolution. It assumes that
+The search is a parallel bisection: each round evaluates :data:`SEARCH_POINTS` values
+evenly spaced inside the current bracket [last pass, first fail] and shrinks the bracket to
+the pair around the first failure, until it is no wider than the resolution. The trial
+values never depend on ``jobs`` (which only decides how many of them run at once), so a
+file gives the same capability on any machine. It assumes that
 the set of passing values is an interval starting at ``from`` (true of a tilt or a push
 that the controller either recovers or not); a pass found above a failure is recorded as
 ``non_monotone`` in the result rather than hidden.
@@ -309,6 +311,10 @@ class FileOutcome:
         return out
 
 
+#: interior trial values per bisection round; fixed (not the worker count) so that the
+#: result is the same for every ``jobs``. Each round shrinks the bracket 4-fold.
+SEARCH_POINTS = 3
+
 #: run statuses that mean the tool failed (fmi2Error/fmi2Fatal, a master error)
 TOOL_FAILURES = ("error", "fatal")
 
@@ -394,7 +400,7 @@ def run_search(rf: RequirementFile, runs_dir: Path, *, jobs: int,
         found, first_fail = hi, None
     else:
         while hi - lo > s.resolution * (1 + 1e-9):
-            n = max(1, jobs)
+            n = SEARCH_POINTS
             trial = [lo + (hi - lo) * (k + 1) / (n + 1) for k in range(n)]
             verdicts = evaluate(trial)
             new_lo, new_hi = lo, hi
