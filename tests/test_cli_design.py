@@ -37,3 +37,45 @@ def test_text_format_runs():
     out = subprocess.run([sys.executable, "-m", "verifier.cli", "design"], capture_output=True,
                          text=True, check=True).stdout
     assert "-0.7650" in out and "stable" in out
+
+
+def _run(*args):
+    return subprocess.run([sys.executable, "-m", "verifier.cli", *args], capture_output=True,
+                          text=True)
+
+
+@pytest.mark.parametrize("args,needle", [
+    (("design", "--period", "10 s"), "the controller design fails"),
+    (("design", "--period", "3 kg"), "--period: wrong dimension"),
+    (("design", "--period", "0 s"), "--period: must be positive"),
+    (("design", "--vehicle", "no/such/file.yaml"), "no/such/file.yaml: cannot read file"),
+])
+def test_bad_design_options_are_one_line_errors(args, needle):
+    proc = _run(*args)
+    assert proc.returncode == 2
+    assert len(proc.stderr.strip().splitlines()) == 1, proc.stderr
+    assert needle in proc.stderr and "Traceback" not in proc.stderr
+
+
+def test_output_folder_that_is_a_file_is_a_one_line_error(tmp_path):
+    target = tmp_path / "taken"
+    target.write_text("")
+    proc = _run("build", "--out", str(target / "sub"), "--only", "Scenario")
+    assert proc.returncode == 2
+    assert proc.stderr.strip() == f"error: {target / 'sub'}: Not a directory"
+
+
+def test_undamped_vehicle_still_designs(tmp_path):
+    # b_w = 0 gives a double open-loop pole at 0; Ackermann's formula still places the poles
+    from importlib import resources
+    text = resources.files("verifier").joinpath("data", "vehicle.yaml").read_text()
+    path = tmp_path / "undamped.yaml"
+    path.write_text(text.replace("ground_damping: 0.01 N*m*s/rad", "ground_damping: 0 N*m*s/rad"))
+    d = _design_json("--vehicle", str(path))
+    import numpy as np
+    from verifier.design import design_controller
+    from verifier.vehicle import load_vehicle
+    des = design_controller(load_vehicle(path))
+    closed = np.linalg.eigvals(des.A - des.B[:, :1] @ np.array([d["placement"]["K"]]))
+    assert np.sort(closed.real) == pytest.approx(
+        sorted([-80.0 if p.real > 0 else p.real for p in np.linalg.eigvals(des.A)]), abs=1e-6)

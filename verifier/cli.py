@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 
 from .errors import InputError, ToolError
@@ -65,6 +66,17 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
+    except OSError as exc:  # a path the user gave cannot be read or written
+        where = f"{exc.filename}: " if exc.filename else ""
+        print(f"error: {where}{exc.strerror or exc}", file=sys.stderr)
+        return 2
+    except Exception as exc:  # a defect of the tool: still one line, the traceback on request
+        if os.environ.get("VERIFY_TRACEBACK"):
+            raise
+        msg = " ".join(str(exc).split())
+        print(f"error: internal error ({type(exc).__name__}): {msg} "
+              "(set VERIFY_TRACEBACK=1 to see where)", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

@@ -13,13 +13,14 @@ import control
 import numpy as np
 
 from ..model.linear import linearize, measurement_matrix, measurement_matrix_paper, transfer_function
+from ..errors import InputError
 from ..vehicle import Vehicle, load_vehicle
 from .discrete import closed_loop_matrix, dlqr, zoh
 from .inputs import DesignInputs, design_inputs_from_mapping
 from .kalman import kalman_continuous, kalman_discrete, measurement_variances, process_noise
 from .lqr import bryson_weights, lqr, placement
 
-__all__ = ["Design", "DesignInputs", "design_controller", "design_inputs_from_mapping",
+__all__ = ["Design", "DesignError", "DesignInputs", "design_controller", "design_inputs_from_mapping",
            "bryson_weights"]
 
 
@@ -110,15 +111,36 @@ def _clean(coeffs: np.ndarray, rel: float = 1e-9) -> np.ndarray:
     return np.where(np.abs(coeffs) < rel * scale, 0.0, coeffs)
 
 
+class DesignError(InputError):
+    """The design equations have no solution for these vehicle and design inputs."""
+
+
 def design_controller(vehicle: Vehicle | None = None, inputs: DesignInputs | None = None) -> Design:
+    """Run the design chain, see :func:`_design`; a numerical failure (no stabilising Riccati
+    solution, a singular discretisation) is a :class:`DesignError` naming the inputs."""
+    v = vehicle or load_vehicle()
+    inp = inputs or DesignInputs()
+    try:
+        design = _design(v, inp)
+        for name in ("K", "M", "Ad", "Bd", "K_lqr", "L"):
+            if not np.all(np.isfinite(getattr(design, name))):
+                raise ValueError(f"{name} is not finite")
+        return design
+    except InputError:
+        raise
+    except Exception as exc:  # slycot, scipy.linalg, numpy and control raise assorted types
+        why = " ".join(str(exc).split())[:300] or type(exc).__name__
+        raise DesignError(f"the controller design fails for this vehicle and these design "
+                          f"inputs (period {inp.period:g} s): {why}", file=v.source) from None
+
+
+def _design(v: Vehicle, inp: DesignInputs) -> Design:
     """Run the design chain for ``vehicle`` (default: the nominal vehicle) with ``inputs``.
 
     Stages: LTI model (eq 28) -> open-loop poles, eq 29, ranks of eqs 41/51 -> Bryson LQR
     (eqs 44-49) and pole placement (eq 43) -> continuous Kalman filter (eqs 56-61) -> ZOH model,
     discrete LQR and discrete Kalman gain at ``inputs.period``, stability of plant (x) estimator.
     """
-    v = vehicle or load_vehicle()
-    inp = inputs or DesignInputs()
     A, B = linearize(v)
     B1 = B[:, :1]
 

@@ -36,4 +36,8 @@ def placement(A, B1, unstable_to: float = -80.0) -> np.ndarray:
     keep the others where they are."""
     poles = np.linalg.eigvals(A)
     target = np.where(poles.real > 0, unstable_to, poles)
+    if np.asarray(B1).shape[1] == 1:
+        # Ackermann's formula: single input, and it accepts repeated poles (an undamped
+        # vehicle, b_w = 0, has a double pole at 0 that place() refuses)
+        return np.asarray(control.acker(A, B1, target))
     return np.asarray(control.place(A, B1, target))
