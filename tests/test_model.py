@@ -50,21 +50,26 @@ def test_linearisation_matches_finite_difference_jacobian(vehicle):
     # torque-at-pivot disturbance T_d is the second input column of eq 18
     JD = _jacobian(lambda d: f(x0, 0.0, vehicle, push_force=d[0] / vehicle.l,
                                push_model="torque"), np.zeros(1), 1e-6)
-    scale_A = np.max(np.abs(A))
-    assert np.max(np.abs(JA - A)) <= 1e-6 * scale_A
-    assert np.allclose(JB[:, 0], B[:, 0], rtol=1e-6, atol=1e-6 * np.max(np.abs(B)))
-    assert np.allclose(JD[:, 0], B[:, 1], rtol=1e-6, atol=1e-6 * np.max(np.abs(B)))
+    # element-wise: every non-zero entry to 1e-6 relative, structural zeros to round-off
+    for J, M in ((JA, A), (JB[:, 0], B[:, 0]), (JD[:, 0], B[:, 1])):
+        nz = np.abs(M) > 0
+        assert np.all(np.abs(J[nz] - M[nz]) <= 1e-6 * np.abs(M[nz]))
+        assert np.all(np.abs(J[~nz]) <= 1e-9)
 
 
-def test_push_force_at_centre_of_mass_generalised_forces(vehicle):
-    # F at the CoM: Q_x = F, Q_theta = F l cos(theta); check by virtual work at theta = 0.3 rad.
-    x = np.array([0.0, 0.3, 0.0, 0.0])
-    F = 2.0
+def test_push_force_enters_through_virtual_work_at_the_centre_of_mass(vehicle):
+    """Q = J^T F with J = d x_cm / d q, where x_cm(q) = x_t + l sin(theta) is eq 2; J is
+    taken by finite differences of that position, independent of the model's own formula."""
     from verifier.model.nonlinear import mass_matrix
-    E = mass_matrix(x[1], vehicle)
-    qdd_push = f(x, 0.0, vehicle, push_force=F)[2:] - f(x, 0.0, vehicle)[2:]
-    Q = E @ qdd_push
-    assert Q == pytest.approx([F, F * vehicle.l * np.cos(0.3)], rel=1e-9)
+    F = 2.0
+    for theta in (0.0, 0.3, -1.1):
+        q = np.array([0.4, theta])
+        x_cm = lambda q: q[0] + vehicle.l * np.sin(q[1])  # noqa: E731
+        eps = 1e-6
+        J = np.array([(x_cm(q + d) - x_cm(q - d)) / (2 * eps) for d in np.eye(2) * eps])
+        x = np.array([q[0], q[1], 0.1, -0.2])
+        qdd_push = f(x, 0.0, vehicle, push_force=F)[2:] - f(x, 0.0, vehicle)[2:]
+        assert mass_matrix(theta, vehicle) @ qdd_push == pytest.approx(J * F, rel=1e-8)
 
 
 def test_upright_is_equilibrium_and_hanging_is_stable(vehicle):
