@@ -84,21 +84,20 @@ _DEFAULT_BUILD: dict[str, Path] = {}
 
 def default_ssp(build_dir: str | Path | None = None) -> Path:
     """The closed loop's SSP: ``fmus/build/BalancingRobot.ssp`` if ``verify build`` made it
-    (current directory first, then the source tree), else the FMUs are built once per process
-    into a temporary directory (or ``build_dir``) and exported there."""
+    (current directory first, then the source tree), else the FMUs are built once into the
+    cache folder of :mod:`verifier.master.default_system` (the same folder for the same
+    sources in every process, built atomically). ``build_dir``: build into that folder
+    instead (once per process)."""
+    from .default_system import SSP_NAME, build_into, cached_ssp
+
     if build_dir is None:
         from ..build.builder import FMUS_DIR
-        for candidate in (Path("fmus/build/BalancingRobot.ssp"),
-                          FMUS_DIR / "build" / "BalancingRobot.ssp"):
+        for candidate in (Path("fmus/build") / SSP_NAME, FMUS_DIR / "build" / SSP_NAME):
             if candidate.is_file():
                 return candidate
     key = str(build_dir)
     if key not in _DEFAULT_BUILD or not _DEFAULT_BUILD[key].is_file():
-        from ..build import build_fmus
-        from ..system.closed_loop import export_ssp
-        out = Path(build_dir) if build_dir else Path(tempfile.mkdtemp(prefix="verifier-fmus-"))
-        fmus = build_fmus(out_dir=out)
-        _DEFAULT_BUILD[key] = export_ssp(fmus, out / "BalancingRobot.ssp")
+        _DEFAULT_BUILD[key] = build_into(Path(build_dir)) if build_dir else cached_ssp()
     return _DEFAULT_BUILD[key]
 
 
@@ -580,11 +579,13 @@ class _Run:
             "cut": ",".join(f"{a}->{b}" for a, b in sorted(self.cut or ())),
             "step_s": repr(self.h), "start_s": repr(self.t0),
             "stop_s": repr(self.t0 + self.n * self.h), "steps": str(self.n),
-            "seed": str(sc.seed), "ssp": str(self.ssp_path),
+            # the file name only: a path would differ between machines and temp folders;
+            # the content is identified by its SHA-256 in the sha256 record
+            "seed": str(sc.seed), "ssp": self.ssp_path.name,
             "time_grid": "t_k = start + k * step; log_time = round(t_k * 1e9) ns",
         })
         w.metadata(META_SCENARIO, {
-            "file": sc.file or "", "text": sc.text or "",
+            "file": Path(sc.file).name if sc.file else "", "text": sc.text or "",
             "parsed": json.dumps(_scenario_dict(sc), sort_keys=True),
         })
         hashes = {name: inst.sha256 for name, inst in self.insts.items()}
