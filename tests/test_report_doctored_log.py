@@ -3,7 +3,9 @@ reports (HTML, Markdown, JUnit, JSON) name that time.
 
 The MCAP file is written here with the ``mcap`` library directly, in the layout of the
 project's logger (one JSON channel per component, JSON Schema with units, a ``scenario``
-metadata record holding the scenario text), not with the project's writer.
+metadata record holding the scenario text, a ``run`` record with the step, scheme and seed,
+a ``parameters`` record with the FMU parameter values the master set), not with the
+project's writer.
 """
 
 import json
@@ -48,7 +50,17 @@ def _schema(component, props):
                        "title": component, "type": "object", "properties": p}).encode()
 
 
-def write_log(path, scenario_text, *, spike=0.3, duration=10.0):
+#: what the master sets on the FMUs for REQ's scenario (sine setpoint, code 2; no push;
+#: noise seed 1), as the logger records it (repr of each value)
+PARAMETERS = {"scenario.setpoint_kind": "2", "scenario.amplitude": "0.5",
+              "scenario.period": "15.0", "scenario.offset": "0.0", "scenario.phase": "0.0",
+              "scenario.push_time": "0.0", "scenario.push_amplitude": "0.0",
+              "scenario.push_duration": "0.0", "sensors.seed": "1"}
+RUN = {"scheme": "gauss-seidel", "step_s": "0.001", "start_s": "0.0", "stop_s": "10.0",
+       "seed": "1"}
+
+
+def write_log(path, scenario_text, *, spike=0.3, duration=10.0, parameters=None, run=None):
     t = np.round(np.arange(int(round(duration / H)) + 1) * H, 9)
     x_ref = 0.5 * np.sin(2 * math.pi * t / 15.0)
     x_t = 0.5 * np.sin(2 * math.pi * (t - 0.4) / 15.0)      # 0.4 s late: inside the lag
@@ -72,7 +84,9 @@ def write_log(path, scenario_text, *, spike=0.3, duration=10.0):
                                               "theta": float(theta[i]), "fallen": False}).encode(),
                           ns)
             w.add_message(cs, ns, json.dumps({"t": ti, "x_ref": float(x_ref[i])}).encode(), ns)
+        w.add_metadata("run", {**RUN, "stop_s": repr(duration), **(run or {})})
         w.add_metadata("scenario", {"text": scenario_text})
+        w.add_metadata("parameters", PARAMETERS if parameters is None else parameters)
         w.add_metadata("end", {"status": "ok"})
         w.finish()
     # expected distance at the doctored sample: y above the lagged reference window
@@ -161,3 +175,28 @@ def test_unknown_signal_in_the_log_is_input_error(tmp_path, capsys):
     assert main([str(req), "--log", str(log)]) == 2
     err = capsys.readouterr().err
     assert "did you mean 'plant.theta'" in err and f"{req}:" in err
+
+
+def test_run_settings_that_differ_from_the_scenario_text_are_reported(tmp_path, capsys):
+    # 'verify simulate --step 2ms --scheme jacobi' runs the same scenario text differently
+    req = tmp_path / "doctored.yaml"
+    req.write_text(REQ, encoding="utf-8")
+    log = tmp_path / "run.mcap"
+    write_log(log, REQ, spike=0.0, run={"step_s": "0.002", "scheme": "jacobi"})
+    rc = main([str(req), "--log", str(log), "--out", str(tmp_path / "r")])
+    out = capsys.readouterr().out
+    assert rc == 1
+    assert "run step: log 0.002 (as run), file 0.001" in out
+    assert "run scheme: log 'jacobi' (as run), file 'gauss-seidel'" in out
+
+
+def test_parameter_values_the_run_set_are_checked(tmp_path):
+    req = tmp_path / "doctored.yaml"
+    req.write_text(REQ, encoding="utf-8")
+    log = tmp_path / "run.mcap"
+    # the run was made with 'verify simulate --set plant.b_w=0.02 N*m*s/rad'
+    write_log(log, REQ, spike=0.0, parameters={**PARAMETERS, "plant.b_w": "0.02"})
+    assert main([str(req), "--log", str(log), "--out", str(tmp_path / "r")]) == 1
+    res = json.loads((tmp_path / "r" / "results.json").read_text())
+    # Table I: b_w = 0.01 N m s/rad
+    assert res["metadata_issues"] == ["parameter plant.b_w: log 0.02, file 0.01 (default)"]

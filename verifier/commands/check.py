@@ -110,10 +110,18 @@ def run(args) -> int:
     return 0 if all(r["passed"] for r in all_results) else 1
 
 
+#: log mismatches printed on the console (the reports list every one)
+_MAX_ISSUES = 12
+
+
 def _print_file(res: dict, out_dir: Path, progress) -> None:
     lines = [f"{'PASS' if res['passed'] else 'FAIL'} {res['file']}: {res['title']}"]
-    for issue in res.get("metadata_issues") or []:
+    issues = res.get("metadata_issues") or []
+    for issue in issues[:_MAX_ISSUES]:
         lines.append(f"  log mismatch: {issue}")
+    if len(issues) > _MAX_ISSUES:   # a vehicle change alters dozens of gains: all in the reports
+        lines.append(f"  log mismatch: ... and {len(issues) - _MAX_ISSUES} more (every one in "
+                     f"{out_dir}/report.md)")
     for r in res["requirements"]:
         margin = "—" if r["margin"] is None else f"{r['margin']:+.4g} {r['unit']}"
         at = "" if r["worst_time"] is None else f" at t = {r['worst_time']:.3f} s"

@@ -30,7 +30,7 @@ def evaluate_log(rf: RequirementFile, log: str | Path) -> FileOutcome:
     from .logs import read_recorded
     from .runs import evaluate_signals
     rec = read_recorded(log, rf)
-    rf.bind(rec.catalog)
+    rf.bind(rec.catalog, rec.parameters)
     results = evaluate_signals(rf, rf.scenario, rec.signals, rec.events, rec.status)
     ends = [float(s.t[-1]) for s in rec.signals.values() if len(s.t)]
     from .runs import _event_dicts

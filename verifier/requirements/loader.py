@@ -206,11 +206,18 @@ class RequirementFile:
                     out.append(name)
         return out
 
-    def bind(self, catalog: SignalCatalog) -> "RequirementFile":
-        """Resolve signals and convert values to each signal's unit (in place)."""
+    def bind(self, catalog: SignalCatalog, parameters: SignalCatalog | None = None
+             ) -> "RequirementFile":
+        """Resolve signals and convert values to each signal's unit (in place).
+
+        ``parameters``: where the names of ``scenario.parameters`` are looked up (default
+        ``catalog``). A log's catalogue holds only its logged signals, not the parameters
+        the run set, so a log is bound with the parameters it records (and those of the
+        FMUs) here."""
+        params = catalog if parameters is None else parameters
         for name in self.scenario.parameters:
             path = f"scenario.parameters.{name}"
-            info = catalog.lookup(name, lambda msg: self.node.error(path, msg.replace(
+            info = params.lookup(name, lambda msg: self.node.error(path, msg.replace(
                 "unknown signal", "unknown parameter")))
             if info.causality not in ("parameter", "input"):
                 raise self.node.error(path, f"'{name}' is an {info.causality}, not a parameter")

@@ -1,7 +1,11 @@
 """Recorded runs as evaluation input: MCAP logs of our master, CSV logs of other tools.
 
-An MCAP log carries its scenario (the text of the file it was run from), so it is checked
-against the requirement file's scenario: evaluating a log of another scenario would verify
+An MCAP log carries its scenario (the text of the file it was run from), the run settings
+(step, scheme, seed) and every FMU parameter value the master set, so it is checked against
+the requirement file: the scenario, the run settings, and the parameter values the file
+implies (its ``vehicle:`` and ``design:`` overrides as the master turns them into FMU
+parameters, :func:`verifier.master.run.model_parameters`, and the scenario's own,
+:func:`verifier.scenario.scenario_parameters`). Evaluating a log of another run would verify
 nothing, hence every difference is reported (and fails the file). A CSV log has a time
 column and one column per signal, with the units declared in the requirement file's
 ``csv:`` block; it carries no metadata, so nothing can be checked against it.
@@ -15,10 +19,13 @@ import math
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-from ..errors import InputError
+from ..errors import InputError, ToolError
+from ..log.writer import META_PARAMETERS, META_RUN, META_SIGNALS
+from ..names import did_you_mean
 from ..units import ureg
 from .loader import RequirementFile
 from .signals import SignalCatalog, SignalInfo, catalog_from_units, fmi_unit_to_pint
@@ -41,6 +48,8 @@ class RecordedRun:
     metadata: dict = field(default_factory=dict)
     issues: list[str] = field(default_factory=list)   #: metadata mismatches
     kind: str = "mcap"
+    #: names ``scenario.parameters`` may use (None: the signal catalogue)
+    parameters: SignalCatalog | None = None
 
 
 def read_recorded(path: str | Path, rf: RequirementFile) -> RecordedRun:
@@ -61,7 +70,24 @@ def read_recorded(path: str | Path, rf: RequirementFile) -> RecordedRun:
         issues.append("the log file is truncated (no valid footer): the run did not finish")
     return RecordedRun(signals=data.signals, events=list(data.events),
                        status=str(getattr(data, "status", "ok")), catalog=catalog,
-                       metadata=data.metadata, issues=issues)
+                       metadata=data.metadata, issues=issues,
+                       parameters=parameter_catalog(data.metadata, rf, path))
+
+
+def parameter_catalog(metadata: dict, rf: RequirementFile, path: Path) -> SignalCatalog:
+    """Names a file's ``scenario.parameters`` may use with this log: the parameters the log
+    records as set, and every parameter or input of the file's system (a parameter the run
+    left at its default is not recorded)."""
+    names = {n: SignalInfo(n, "", causality="parameter")
+             for n in (metadata.get(META_PARAMETERS) or {})}
+    try:
+        from .signals import default_catalog
+        system = default_catalog(rf.system)
+        names.update({n: i for n, i in system.signals.items()
+                      if i.causality in ("parameter", "input")})
+    except ToolError:
+        pass   # the system cannot be read here: the recorded names must do
+    return SignalCatalog(names, origin=f"the parameters of the log {path.name}")
 
 
 def _pint_or_blank(unit: str) -> str:
@@ -88,10 +114,8 @@ def read_csv_log(path: Path, rf: RequirementFile) -> RecordedRun:
 
     def col(name: str, what: str) -> np.ndarray:
         if name not in header:
-            import difflib
-            close = difflib.get_close_matches(name, header, n=1)
-            hint = f" (did you mean '{close[0]}'?)" if close else ""
-            raise InputError(f"no column '{name}' for {what}{hint}", file=str(path), line=1)
+            raise InputError(f"no column '{name}' for {what}{did_you_mean(name, header)}",
+                             file=str(path), line=1)
         j = header.index(name)
         out = np.empty(len(data))
         for i, row in enumerate(data):
@@ -142,21 +166,32 @@ def _scenario_text(metadata: dict) -> str | None:
 
 
 def compare_metadata(metadata: dict, rf: RequirementFile) -> list[str]:
-    """Differences between the log's scenario and the file's scenario (empty if equal)."""
+    """Every difference between the run the log records and the run the file describes:
+    scenario, run settings, parameter values (empty if the log is a run of this file)."""
+    issues, differs = compare_scenario(metadata, rf)
+    issues += compare_run_settings(metadata, rf, skip=differs)
+    issues += compare_parameters(metadata, rf)
+    return issues
+
+
+def compare_scenario(metadata: dict, rf: RequirementFile) -> tuple[list[str], set[str]]:
+    """Differences between the log's scenario text and the file's scenario, and the names
+    of the scenario fields that differ."""
     text = _scenario_text(metadata)
     if text is None:
-        return ["the log records no scenario: it cannot be checked against the file"]
+        return ["the log records no scenario: it cannot be checked against the file"], set()
     from ..scenario import scenario_from_text
     try:
         logged = scenario_from_text(text, "<log scenario>")
     except InputError as exc:
-        return [f"the log's scenario cannot be read: {exc}"]
+        return [f"the log's scenario cannot be read: {exc}"], set()
     mine = rf.scenario
-    issues = []
+    issues, differs = [], set()
     for name in ("start", "duration", "step", "scheme", "seed"):
         a, b = getattr(logged, name), getattr(mine, name)
         if not _same(a, b):
             issues.append(f"scenario {name}: log {a!r}, file {b!r}")
+            differs.add(name)
     if not _same(logged.initial_state, mine.initial_state, fill=0.0):
         issues.append(f"scenario initial_state: log {logged.initial_state}, file "
                       f"{mine.initial_state}")
@@ -167,7 +202,138 @@ def compare_metadata(metadata: dict, rf: RequirementFile) -> list[str]:
         issues.append(f"scenario push: log {logged.push}, file {mine.push}")
     if not _same(logged.parameters, mine.parameters):
         issues.append(f"scenario parameters: log {logged.parameters}, file {mine.parameters}")
+    return issues, differs
+
+
+#: run record field -> (scenario attribute, how the record's text is read)
+_RUN_FIELDS = {"step_s": ("step", float), "start_s": ("start", float),
+               "scheme": ("scheme", str), "seed": ("seed", int)}
+
+
+def compare_run_settings(metadata: dict, rf: RequirementFile, skip: set[str] = frozenset()
+                         ) -> list[str]:
+    """The step, start, scheme and seed the master actually ran with (its ``run`` record;
+    ``verify simulate --step``/``--scheme`` override the scenario text) against the file.
+    Fields in ``skip`` were already reported as scenario differences."""
+    record = metadata.get(META_RUN)
+    if not record:
+        return ["the log records no run settings (step, scheme, seed)"]
+    sc = rf.scenario
+    issues = []
+    for key, (attr, read) in _RUN_FIELDS.items():
+        if key not in record or attr in skip:
+            continue
+        try:
+            logged = read(record[key])
+        except ValueError:
+            issues.append(f"run {attr}: the log's value {record[key]!r} cannot be read")
+            continue
+        if not _same(logged, getattr(sc, attr)):
+            issues.append(f"run {attr}: log {logged!r} (as run), file {getattr(sc, attr)!r}")
+    if "stop_s" in record and "duration" not in skip:
+        try:
+            stop = float(record["stop_s"])
+        except ValueError:
+            stop = None
+        if stop is not None and not _same(stop, sc.stop):
+            issues.append(f"run stop time: log {stop!r} s (as run), file {sc.stop!r} s")
     return issues
+
+
+def _logged_value(text: str):
+    """A value of the ``parameters`` record (``repr`` of the value the master set)."""
+    if text in ("True", "False"):
+        return text == "True"
+    try:
+        return float(text)
+    except ValueError:
+        return text
+
+
+def _components(metadata: dict) -> list[str]:
+    hashes = metadata.get("sha256") or {}
+    comps = [c for c in hashes if c != "ssp"]
+    if not comps:
+        comps = sorted({k.partition(".")[0] for k in metadata.get(META_SIGNALS) or {}})
+    return comps
+
+
+_NOMINAL: dict[tuple, dict] = {}
+
+
+def implied_parameters(rf: RequirementFile, components: list[str]
+                       ) -> tuple[dict[str, tuple[Any, str]], dict[str, Any]]:
+    """``(implied, default)``: the FMU parameter values (``component.variable`` -> value
+    in the FMU's unit, with where it comes from) that the master sets for this file, and
+    the values the FMUs hold when it sets nothing (their start values, built from the
+    nominal vehicle and design). The master's own functions make both, so this is what a
+    run of the file would record."""
+    from ..master.run import model_parameters
+    from ..scenario import scenario_parameters
+    from .runs import vehicle_and_design
+
+    key = tuple(components)
+    if key not in _NOMINAL:   # the nominal design: once per process
+        _NOMINAL[key] = model_parameters(components)
+    default = _NOMINAL[key]
+    implied: dict[str, tuple[Any, str]] = {}
+    vehicle, design = vehicle_and_design(rf)
+    if vehicle is not None or design is not None:
+        what = " and ".join(k for k, v in (("vehicle", vehicle), ("design", design)) if v)
+        implied.update({k: (v, what) for k, v in
+                        model_parameters(components, vehicle, design).items()})
+    explicit = set(rf.scenario.parameters)
+    for k, v in scenario_parameters(rf.scenario).items():
+        if k.partition(".")[0] in components:
+            implied[k] = (v, "scenario.parameters" if k in explicit else "scenario")
+    return implied, default
+
+
+def compare_parameters(metadata: dict, rf: RequirementFile) -> list[str]:
+    """Each FMU parameter whose value in the log differs from the value the file implies.
+
+    A parameter the run did not set is not in the log's ``parameters`` record: it held the
+    FMU's start value, taken to be that of the nominal build (the ``sha256`` record
+    identifies the FMUs)."""
+    if META_PARAMETERS not in metadata:
+        return ["the log records no parameter values: they cannot be checked against the file"]
+    logged = {k: _logged_value(v) for k, v in metadata[META_PARAMETERS].items()}
+    components = _components(metadata) or sorted({k.partition(".")[0] for k in logged})
+    implied, default = implied_parameters(rf, components)
+    issues = []
+    for name in sorted(set(logged) | set(implied)):
+        if name in logged:
+            have, have_note = logged[name], ""
+        elif name in default:
+            have, have_note = default[name], " (not set by the run: the FMU's default)"
+        else:
+            continue   # not a parameter of these FMUs and not set: nothing ran differently
+        if name in implied:
+            want, origin = implied[name]
+        elif name in default:
+            want, origin = default[name], "default"
+        else:
+            issues.append(f"parameter {name}: log {_fmt(have)}, file does not set it")
+            continue
+        if not _same_value(have, want):
+            issues.append(f"parameter {name}: log {_fmt(have)}{have_note}, file "
+                          f"{_fmt(want)} ({origin})")
+    return issues
+
+
+def _same_value(a, b) -> bool:
+    try:   # booleans as 0/1: an FMI Boolean and an Integer flag compare alike
+        return math.isclose(float(a), float(b), rel_tol=1e-9, abs_tol=1e-15)
+    except (TypeError, ValueError):
+        return a == b
+
+
+def _fmt(v) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (int, float)):
+        return f"{float(v):.12g}"
+    return repr(v)
 
 
 def _same(a, b, fill=None) -> bool:

@@ -114,6 +114,24 @@ def resolve_system(rf: RequirementFile) -> str:
     return str(_master().default_ssp())
 
 
+def vehicle_and_design(rf: RequirementFile):
+    """``(vehicle, design)`` the master is given for the file's ``vehicle:`` and
+    ``design:`` overrides (None where the file has none). Also used to check a log's
+    recorded parameter values against the file (:mod:`.logs`)."""
+    vehicle = design = None
+    if rf.vehicle is not None:
+        from .loader import vehicle_from_overrides
+        vehicle = vehicle_from_overrides(rf.vehicle, rf.node)
+    if rf.design is not None:
+        from ..design import design_controller
+        from ..design.inputs import design_inputs_from_mapping
+        from .loader import vehicle_from_overrides
+        design = design_controller(vehicle or vehicle_from_overrides(None),
+                                   design_inputs_from_mapping(rf.design, node=rf.node,
+                                                              path="design"))
+    return vehicle, design
+
+
 def simulate_scenario(rf: RequirementFile, scenario, log_path: str | None,
                       ssp: str | None = None):
     """Call the master with the file's system, vehicle and design overrides."""
@@ -122,22 +140,15 @@ def simulate_scenario(rf: RequirementFile, scenario, log_path: str | None,
     params = inspect.signature(master.simulate).parameters
     if ssp is not None or rf.system is not None:
         kwargs["ssp"] = ssp or rf.system
-    if rf.vehicle is not None:
-        if "vehicle" not in params:
-            raise InputError("vehicle overrides are not supported by this master",
-                             file=rf.path, line=rf.node.line("vehicle"), field="vehicle")
-        from .loader import vehicle_from_overrides
-        kwargs["vehicle"] = vehicle_from_overrides(rf.vehicle, rf.node)
-    if rf.design is not None:
-        if "design" not in params:
-            raise InputError("design overrides are not supported by this master",
-                             file=rf.path, line=rf.node.line("design"), field="design")
-        from ..design import design_controller
-        from ..design.inputs import design_inputs_from_mapping
-        from .loader import vehicle_from_overrides
-        vehicle = kwargs.get("vehicle") or vehicle_from_overrides(None)
-        kwargs["design"] = design_controller(vehicle, design_inputs_from_mapping(
-            rf.design, node=rf.node, path="design"))
+    for key in ("vehicle", "design"):
+        if getattr(rf, key) is not None and key not in params:
+            raise InputError(f"{key} overrides are not supported by this master",
+                             file=rf.path, line=rf.node.line(key), field=key)
+    vehicle, design = vehicle_and_design(rf)
+    if vehicle is not None:
+        kwargs["vehicle"] = vehicle
+    if design is not None:
+        kwargs["design"] = design
     return master.simulate(scenario, **kwargs)
 
 
