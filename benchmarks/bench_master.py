@@ -9,7 +9,9 @@ simulated time and prints, each measured in a fresh subprocess so peak memory is
   share of the wall time spent inside FMU calls (a separate profiled run), peak RSS;
 * ecos (``ecos simulate`` on the exported .ssp, CSV on, as the issue's command) and
   ``fmpy.ssp.simulate_ssp`` on the same .ssp;
-* the ratio of our logged run to ecos (the goal: <= 1.0).
+* the ratio of our logged run to ecos (the goal: <= 1.0);
+* peak RSS of ``verify simulate`` (log on, nothing kept in memory) for ``--duration`` and
+  ten times as long: memory must not grow with the run length.
 """
 
 from __future__ import annotations
@@ -71,6 +73,16 @@ def one(config: dict) -> dict:
             out["fmu_time"] = r.fmu_time
         if log:
             out["log_bytes"] = Path(log).stat().st_size
+    elif kind == "cli":
+        from verifier.cli import main as cli_main
+        scen = Path(config["work"]) / f"scenario-{duration:g}.yaml"
+        scen.write_text(SCENARIO.format(duration=duration))
+        log = Path(config["work"]) / f"cli-{duration:g}.mcap"
+        t = time.perf_counter()
+        code = cli_main(["simulate", str(scen), "--ssp", ssp, "--log", str(log)])
+        out["wall"] = time.perf_counter() - t
+        out["status"] = "completed" if code == 0 else f"exit {code}"
+        out["log_bytes"] = log.stat().st_size
     elif kind == "ecos":
         t = time.perf_counter()
         cp = subprocess.run([config["ecos"], "simulate", "--path", ssp, "--stepSize", "0.001",
@@ -166,6 +178,13 @@ def main() -> int:
             f"{'-':>8s}"
         print(f"{name:34s} {r['wall']:8.3f} {sps:9.0f} {share_text} {r['peak_mib']:9.1f}  "
               f"{r['status']}")
+    print()
+    print("verify simulate (log streamed, record=False): peak memory against run length")
+    for factor in (1, 10):
+        dur = args.duration * factor
+        r = _sub(dict(common, kind="cli", duration=dur, work=str(work)))
+        print(f"  {dur:7g} s simulated: wall {r['wall']:8.3f} s, peak RSS {r['peak_mib']:7.1f} "
+              f"MiB, log {r.get('log_bytes', 0) / 2 ** 20:6.1f} MiB  {r['status']}")
     logged = [r for n, r in rows if n.startswith("master") and n.endswith(", log")]
     ecos = [r for n, r in rows if n.startswith("ecos") and r["wall"] == r["wall"]]
     if ecos:

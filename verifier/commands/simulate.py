@@ -70,9 +70,11 @@ def run(args) -> int:
     if log is not None and log.suffix != ".mcap":
         raise InputError(f"the log must be an .mcap file, got {str(log)!r}", field="--log")
     order = args.order.split(",") if args.order else None
+    # record=False: the log streams to disk and nothing per step is kept in memory, so
+    # memory does not grow with the run length
     result = simulate(scenario, ssp=args.ssp, log=log, scheme=args.scheme, order=order,
                       parameters=overrides, step=step, duration=duration,
-                      vehicle=args.vehicle)
+                      vehicle=args.vehicle, record=False)
     if args.export_ssp:
         export_scenario_ssp(scenario, args.export_ssp, ssp=args.ssp, parameters=overrides)
     where = f"; log {log}" if log is not None else ""

@@ -99,6 +99,11 @@ class CompPlan:
             for v in b.inputs:
                 yield v, "input"
 
+    def row_bytes(self) -> int:
+        """Bytes of one recorded communication point of this component."""
+        return sum((b.n_out + b.n_in) * np.dtype(_NP[t]).itemsize
+                   for t, b in self.buffers.items())
+
     def allocate_record(self, n_rows: int) -> None:
         for t in TYPES:
             b = self.buffers[t]

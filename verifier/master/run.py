@@ -34,6 +34,9 @@ from .graph import check_order, gauss_seidel_order, initialization_order
 from .loop import StepFailure, run_steps
 from .plan import TYPES, CompPlan, TypedBuffer
 
+#: largest in-memory record of a run (``record=True``) [bytes]
+MAX_RECORD_BYTES = 2 * 2 ** 30
+
 _PINT_DIM = {"kg": "[mass]", "m": "[length]", "s": "[time]", "A": "[current]",
              "K": "[temperature]", "mol": "[substance]", "cd": "[luminosity]"}
 
@@ -292,7 +295,11 @@ def simulate(scenario: Scenario | str | Path | None = None, *, ssp: str | Path |
         Another vehicle (Vehicle or YAML path) and/or controller design: their parameters are
         set on the FMUs for this run, without rebuilding.
     record : bool
-        Keep every signal in memory for ``RunResult.signals`` (preallocated arrays).
+        Keep every signal in memory for ``RunResult.signals`` (arrays preallocated for the
+        whole run, so memory grows with the run length; a run whose arrays would exceed
+        :data:`MAX_RECORD_BYTES` is refused). ``False``: ``RunResult.signals`` is empty and
+        memory stays constant whatever the run length - use it with ``log`` when only the
+        log is wanted (``verify simulate`` does).
     profile : bool
         Measure the wall time spent inside FMU calls (``RunResult.fmu_time``).
     stop_on_fallen : bool
@@ -350,6 +357,13 @@ def simulate(scenario: Scenario | str | Path | None = None, *, ssp: str | Path |
         init_nodes, init_deps = _init_graph(plans, insts, connections)
         init_order = initialization_order(init_nodes, init_deps)
         stop_flag = _stop_flag(plans) if stop_on_fallen else None
+        if record:
+            need = (n + 1) * sum(p.row_bytes() for p in plans)
+            if need > MAX_RECORD_BYTES:
+                raise InputError(
+                    f"keeping all {n + 1} communication points in memory would need "
+                    f"{need / 2 ** 30:.1f} GiB; run with record=False and a log (the log "
+                    "streams to disk), or a shorter run or longer step", field="duration")
         for inst in insts.values():
             inst.load()
         if record:
