@@ -4,7 +4,7 @@
 FMUs are built into ``$XDG_CACHE_HOME/balance-verifier/fmus-<key>`` (``~/.cache/...`` when
 the variable is unset), where ``<key>`` is a SHA-256 of everything that determines the FMUs:
 the model sources and specs (``fmus/``), the builder, the controller design and model code,
-the nominal vehicle file, the FMI headers, the C compiler and the versions of the numeric
+the nominal vehicle file, the SSP writer, the FMI headers, the C compiler and the versions of the numeric
 packages the design uses. The same sources therefore give the same folder in every process,
 and a changed source a new one (old folders are left for the user to delete).
 
@@ -28,8 +28,9 @@ CACHE_ENV = "XDG_CACHE_HOME"
 _PACKAGE = Path(__file__).resolve().parents[1]          # verifier/
 
 #: source trees whose content determines the FMUs (relative to the repository root)
-_INPUT_DIRS = ("fmus", "verifier/build", "verifier/design", "verifier/model")
-_INPUT_FILES = ("verifier/vehicle.py", "verifier/units.py", "verifier/data/vehicle.yaml")
+_INPUT_DIRS = ("fmus", "verifier/build", "verifier/design", "verifier/model", "verifier/system")
+_INPUT_FILES = ("verifier/vehicle.py", "verifier/units.py", "verifier/data/vehicle.yaml",
+                "verifier/master/default_system.py")
 _VERSIONED = ("fmpy", "numpy", "scipy", "control", "slycot")
 
 
@@ -105,9 +106,10 @@ def cached_ssp(root: Path | None = None) -> Path:
 
 
 def build_into(folder: Path) -> Path:
-    """Build the four FMUs and the closed-loop SSP into ``folder``."""
+    """Build the four FMUs and the closed-loop SSP, with every parameter value as SSV (as
+    ``verify build`` writes it), into ``folder``."""
     from ..build import build_fmus
-    from ..system.closed_loop import export_ssp
+    from ..system.closed_loop import closed_loop_parameters, export_ssp
 
     fmus = build_fmus(out_dir=folder)
-    return export_ssp(fmus, Path(folder) / SSP_NAME)
+    return export_ssp(fmus, Path(folder) / SSP_NAME, closed_loop_parameters(fmus))

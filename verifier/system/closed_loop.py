@@ -128,15 +128,51 @@ def add_parameters(system: SystemStructure, parameters: dict[str, Any]) -> None:
                                              v.unit if v.type == "Real" else None)
 
 
+def closed_loop_parameters(fmus: dict[str, Path]) -> dict[str, Any]:
+    """Every parameter of the closed loop's FMUs with its start value, in SI:
+    ``{"plant.m_b": 0.9, ..., "controller.K_1": ..., "sensors.gyro_sensitivity": ...}``.
+
+    ``fmus`` as for :func:`export_ssp` (``{"Plant": path, ...}`` or instance names). The
+    start values are what ``verify build`` compiled in from the vehicle (plant physics, sensor
+    specs) and the controller design (gains, observer matrices), so
+    ``export_ssp(fmus, out, closed_loop_parameters(fmus))`` writes a package whose SSV files
+    hold every parameter value of the closed loop.
+    """
+    out: dict[str, Any] = {}
+    named = {_instance_name(k): Path(p) for k, p in fmus.items()}
+    for inst in COMPONENTS:
+        if inst not in named:
+            continue
+        md = read_model_description(str(named[inst]), validate=False)
+        units = {u.name: u.baseUnit for u in md.unitDefinitions}
+        for v in md.modelVariables:
+            if v.causality != "parameter" or v.start is None or \
+                    v.type not in ("Real", "Integer", "Boolean"):
+                continue
+            if v.type == "Boolean":
+                value: Any = str(v.start).strip().lower() in ("true", "1")
+            elif v.type == "Integer":
+                value = int(v.start)
+            else:
+                value = float(v.start)
+                base = units.get(v.unit) if v.unit else None
+                if base is not None:
+                    value = base.factor * value + base.offset   # to SI, as add_parameters expects
+            out[f"{inst}.{v.name}"] = value
+    return out
+
+
 def export_ssp(fmus: dict[str, Path], out_path: str | Path,
                parameters: dict[str, Any] | None = None, *, start_time: float = 0.0,
                stop_time: float = 10.0) -> Path:
     """Write the closed loop of ``fmus`` (as returned by ``verifier.build.build_fmus``:
     ``{"Plant": path, ...}``; instance names are the lower-case model names) to ``out_path``.
 
-    ``parameters`` (``component.variable`` -> SI value) go to the components' SSV parameter
-    sets; e.g. :func:`verifier.scenario.scenario_parameters` of a scenario makes the package
-    reproduce that scenario in any SSP engine.
+    ``parameters`` (``component.variable`` -> SI value) go to one SSV parameter set per
+    component (``resources/<component>.ssv``, bound by an ``ssd:ParameterBinding`` on the
+    component): :func:`closed_loop_parameters` gives every parameter of the closed loop,
+    :func:`verifier.scenario.scenario_parameters` of a scenario makes the package reproduce
+    that scenario in any SSP engine.
     """
     named = {_instance_name(k): Path(p) for k, p in fmus.items()}
     ordered = {inst: named[inst] for inst in COMPONENTS if inst in named}
