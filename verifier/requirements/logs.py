@@ -274,7 +274,7 @@ def implied_parameters(rf: RequirementFile, components: list[str]
 
     key = tuple(components)
     if key not in _NOMINAL:   # the nominal design: once per process
-        _NOMINAL[key] = model_parameters(components)
+        _NOMINAL[key] = {**_scenario_fmu_defaults(components), **model_parameters(components)}
     default = _NOMINAL[key]
     implied: dict[str, tuple[Any, str]] = {}
     vehicle, design = vehicle_and_design(rf)
@@ -287,6 +287,21 @@ def implied_parameters(rf: RequirementFile, components: list[str]
         if k.partition(".")[0] in components:
             implied[k] = (v, "scenario.parameters" if k in explicit else "scenario")
     return implied, default
+
+
+def _scenario_fmu_defaults(components: list[str]) -> dict[str, Any]:
+    """Start values of the Scenario FMU's parameters (``model_parameters`` leaves that FMU
+    out: a run sets its parameters from the scenario). The SSP's parameter values hold
+    them all, so a log records them all."""
+    from ..build.builder import model_spec, resolve_vehicle
+    from ..system.closed_loop import COMPONENTS
+    out: dict[str, Any] = {}
+    for inst, model in COMPONENTS.items():
+        if model == "Scenario" and inst in components:
+            for var in model_spec(model, resolve_vehicle(None)).variables:
+                if var.causality == "parameter":
+                    out[f"{inst}.{var.name}"] = var.start
+    return out
 
 
 def compare_parameters(metadata: dict, rf: RequirementFile) -> list[str]:
