@@ -25,7 +25,8 @@ def test_sine_tracking_passes_with_reports(tmp_path, capsys):
     assert res["run"]["status"] == "completed" and res["run"]["end_time"] == 30.0
     # the log the verdicts come from is kept, with its hash
     log = Path(res["log"])
-    assert log.is_file() and len(res["log_sha256"]) == 64
+    assert log.is_file() and len(res["log_sha256_without_wallclock"]) == 64
+    assert (log.parent / "SHA256SUMS").is_file()
     xml = JUnitXml.fromfile(str(out / "junit.xml"))
     cases = [c for suite in xml for c in suite]
     assert len(cases) == 3 and all(c.is_passed for c in cases)

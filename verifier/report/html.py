@@ -109,8 +109,13 @@ def file_html(outcome, res: dict) -> str:
         parts.append("</table>")
     parts.append("<h2>Provenance</h2><table>")
     parts.append(f"<tr><th>log file</th><td><code>{_e(res.get('log') or '—')}</code></td></tr>")
-    parts.append(f"<tr><th>log SHA-256</th><td><code>{_e(res.get('log_sha256') or '—')}</code>"
-                 "</td></tr>")
+    from ..requirements.digest import CONTENT_LABEL
+    parts.append(f"<tr><th>{_e(CONTENT_LABEL)}</th><td><code>"
+                 f"{_e(res.get('log_sha256_without_wallclock') or '—')}</code></td></tr>")
+    file_sha = (f"<code>{_e(res['log_sha256'])}</code>" if res.get("log_sha256") else
+                "in <code>runs/SHA256SUMS</code> (it changes with each rerun, with the "
+                "wall-clock record)")
+    parts.append(f"<tr><th>SHA-256 of the log file</th><td>{file_sha}</td></tr>")
     for k, v in res["tools"].items():
         parts.append(f"<tr><th>{_e(k)}</th><td>{_e(v)}</td></tr>")
     for k, v in (res.get("log_tools") or {}).items():

@@ -17,6 +17,17 @@ def _esc(text: str) -> str:
     return str(text).replace("|", "\\|").replace("\n", " ")
 
 
+def _digests(res: dict) -> list[str]:
+    from ..requirements.digest import CONTENT_LABEL
+    out = [f"- {CONTENT_LABEL}: `{res.get('log_sha256_without_wallclock') or '—'}`"]
+    if res.get("log_sha256"):
+        out.append(f"- SHA-256 of the log file: `{res['log_sha256']}`")
+    else:
+        out.append("- SHA-256 of the log file: in `runs/SHA256SUMS` (it changes with each "
+                   "rerun, with the wall-clock record)")
+    return out
+
+
 def file_markdown(res: dict, level: int = 2) -> str:
     h = "#" * level
     verdict = "PASS" if res["passed"] else "FAIL"
@@ -24,7 +35,7 @@ def file_markdown(res: dict, level: int = 2) -> str:
     if res.get("source"):
         lines += [f"Source: {_esc(res['source'])}", ""]
     if res.get("log"):
-        lines += [f"Log: `{res['log']}` (SHA-256 `{res.get('log_sha256') or '—'}`)", ""]
+        lines += [f"Log: `{res['log']}`", "", *_digests(res), ""]
     for issue in res.get("metadata_issues") or []:
         lines.append(f"- **log does not match the scenario**: {_esc(issue)}")
     if res.get("metadata_issues"):

@@ -1,7 +1,10 @@
 """``results.json``: the machine-readable form of a verification, which the other reports
 (and ``scripts/requirements_table.py``) are rendered from.
 
-No wall-clock time is written, so the same inputs give the same file.
+No wall-clock time is written, so the same inputs give the same file. For the same reason
+the log is identified by ``log_sha256_without_wallclock`` (:mod:`verifier.requirements.digest`);
+the whole-file SHA-256 ``log_sha256`` is given only for a log passed with ``--log`` (an
+input, the same on every rerun); of simulated logs it is in ``runs/SHA256SUMS``.
 """
 
 from __future__ import annotations
@@ -50,7 +53,8 @@ def file_results(outcome, *, mode: str = "simulation", log: str | None = None,
         "passed": bool(outcome.passed),
         "mode": mode,
         "log": log or outcome.nominal.log,
-        "log_sha256": log_sha256 or outcome.nominal.sha256,
+        "log_sha256_without_wallclock": outcome.nominal.log_digest,
+        "log_sha256": log_sha256,
         "scenario": {"duration_s": rf.scenario.duration, "step_s": rf.scenario.step,
                      "scheme": rf.scenario.scheme, "seed": rf.scenario.seed},
         "requirements": reqs,

@@ -17,7 +17,8 @@ from pathlib import Path
 from .checks import CheckResult, always, eventually, never, no_event, settles, tracks
 from .evaluate import RequirementResult, evaluate_requirement
 from .loader import RequirementFile, load_requirement_file, requirement_file_from_text
-from .runs import FileOutcome, RunOutcome, SearchOutcome, run_file, sha256_of
+from .digest import log_content_sha256, sha256_of
+from .runs import FileOutcome, RunOutcome, SearchOutcome, run_file
 
 __all__ = ["load_requirement_file", "requirement_file_from_text", "verify_file",
            "evaluate_log", "RequirementFile", "RequirementResult", "FileOutcome",
@@ -35,7 +36,7 @@ def evaluate_log(rf: RequirementFile, log: str | Path) -> FileOutcome:
     ends = [float(s.t[-1]) for s in rec.signals.values() if len(s.t)]
     from .runs import _event_dicts
     nominal = RunOutcome(name="log", values={}, status=rec.status, results=results,
-                         log=str(log), sha256=sha256_of(log), end_time=max(ends, default=None),
+                         log=str(log), log_digest=log_content_sha256(log), end_time=max(ends, default=None),
                          events=_event_dicts(rec.events), metadata_issues=rec.issues,
                          log_versions=dict(rec.metadata.get("versions") or {}))
     return FileOutcome(rf, nominal, [], None)
@@ -51,7 +52,8 @@ def verify_file(rf: RequirementFile, out_dir: str | Path, *, log: str | Path | N
                 progress(f"{rf.stem}: sweep and search need simulations; a log gives only the "
                          "nominal run")
         outcome = evaluate_log(rf, log)
-        return outcome, {"mode": "log", "log": str(log), "log_sha256": outcome.nominal.sha256}
+        # a given log is an input: its whole-file SHA-256 is the same on every rerun
+        return outcome, {"mode": "log", "log": str(log), "log_sha256": sha256_of(log)}
     from .signals import default_catalog
     rf.bind(default_catalog(rf.system))
     outcome = run_file(rf, out_dir, jobs=jobs, progress=progress)

@@ -17,7 +17,6 @@ that the controller either recovers or not); a pass found above a failure is rec
 
 from __future__ import annotations
 
-import hashlib
 import inspect
 import os
 import re
@@ -29,6 +28,7 @@ from typing import Any, Callable
 import numpy as np
 
 from ..errors import InputError, ToolError
+from .digest import log_content_sha256, sha256_of, write_sha256sums  # noqa: F401
 from .evaluate import RequirementResult, evaluate_requirement
 from .loader import RequirementFile, load_requirement_file, sweep_points
 
@@ -42,7 +42,8 @@ class RunOutcome:
     status: str
     results: list[RequirementResult]
     log: str | None = None
-    sha256: str | None = None
+    #: SHA-256 of the log without its wall-clock record (:mod:`.digest`): equal for reruns
+    log_digest: str | None = None
     end_time: float | None = None
     events: list[dict] = field(default_factory=list)
     traces: dict = field(default_factory=dict, repr=False)   #: name -> (t, values) for plots
@@ -56,7 +57,7 @@ class RunOutcome:
     def to_dict(self) -> dict:
         return {"name": self.name, "values": {k: str(v) for k, v in self.values.items()},
                 "status": self.status, "passed": self.passed, "log": self.log,
-                "sha256": self.sha256, "end_time": self.end_time, "events": self.events,
+                "log_sha256_without_wallclock": self.log_digest, "end_time": self.end_time, "events": self.events,
                 "metadata_issues": self.metadata_issues,
                 "requirements": [r.to_dict() for r in self.results]}
 
@@ -79,12 +80,6 @@ class SearchOutcome:
         return dict(self.__dict__)
 
 
-def sha256_of(path: str | Path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        for block in iter(lambda: f.read(1 << 20), b""):
-            h.update(block)
-    return h.hexdigest()
 
 
 def default_jobs() -> int:
@@ -199,7 +194,7 @@ def run_point(rf: RequirementFile, name: str, values: dict, log_path: str | None
     out = RunOutcome(name=name, values=values, status=status, results=results,
                      log=log_path, end_time=end, events=_event_dicts(events))
     if log_path and Path(log_path).exists():
-        out.sha256 = sha256_of(log_path)
+        out.log_digest = log_content_sha256(log_path)
     from .evaluate import _values_in
     for sig in traces:
         if sig in run.signals:
@@ -369,6 +364,11 @@ def run_file(rf: RequirementFile, out_dir: str | Path, *, jobs: int | None = Non
 
     outcomes = _run_many(tasks, jobs, tick)
     search = run_search(rf, runs, jobs=jobs, progress=say, ssp=ssp) if rf.search else None
+    # the whole-file SHA-256 of each log changes with every rerun (wall-clock record): kept
+    # beside the logs, not in the reports
+    logs = [o.log for o in outcomes if o.log]
+    logs += [e["log"] for e in (search.evaluations if search else ()) if e.get("log")]
+    write_sha256sums(runs, logs)
     return FileOutcome(rf, outcomes[0], outcomes[1:], search)
 
 
@@ -397,7 +397,8 @@ def run_search(rf: RequirementFile, runs_dir: Path, *, jobs: int,
             evaluations[v] = {"value": to_unit(v), "passed": out.passed, "status": out.status,
                               "margins": {r.id: r.margin for r in out.results},
                               "failed": [r.id for r in out.results if not r.passed],
-                              "log": out.log, "sha256": out.sha256}
+                              "log": out.log,
+                              "log_sha256_without_wallclock": out.log_digest}
             say(f"search {s.parameter} = {to_unit(v):.6g} {s.unit}: "
                 f"{'pass' if out.passed else 'FAIL'}")
         return [evaluations[v]["passed"] for v in values_si]
