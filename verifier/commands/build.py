@@ -41,7 +41,9 @@ def run(args) -> int:
         print(f"{name}: {path}")
     if set(paths) == set(MODELS):
         # the closed loop of the four FMUs, as the default system of `verify simulate`
-        from ..system.closed_loop import SYSTEM_NAME, export_ssp
-        ssp = export_ssp(paths, Path(args.out) / f"{SYSTEM_NAME}.ssp")
+        from ..system.closed_loop import SYSTEM_NAME, closed_loop_parameters, export_ssp
+        # every parameter value (vehicle physics, sensor specs, design gains) as SSV
+        ssp = export_ssp(paths, Path(args.out) / f"{SYSTEM_NAME}.ssp",
+                         closed_loop_parameters(paths))
         print(f"System: {ssp}")
     return 0
