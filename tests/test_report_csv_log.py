@@ -20,7 +20,7 @@ csv:
   signals:
     plant.x_t: {column: x_cm, unit: cm}
     scenario.x_ref: {column: xref, unit: m}
-    plant.wheel_speed_rpm: {column: w, unit: rad/s}
+    plant.gearbox_speed_rpm: {column: w, unit: rad/s}
 requirements:
   - id: track
     text: follows the setpoint within ±10 cm with 1 s lag
@@ -29,7 +29,7 @@ requirements:
   - id: speed
     text: wheel speed below 110 rpm
     source: paper §IV-D
-    always: {signal: plant.wheel_speed_rpm, abs: true, below: 110 rpm}
+    always: {signal: plant.gearbox_speed_rpm, abs: true, below: 110 rpm}
 """
 
 
@@ -91,3 +91,39 @@ def test_reports_are_deterministic(tmp_path):
         assert (outs[0] / name).read_bytes() == (outs[1] / name).read_bytes(), name
     suite = next(iter(JUnitXml.fromfile(str(outs[0] / "junit.xml"))))
     assert suite.tests == 2 and suite.failures == 1
+
+
+def _csv_with(path, cell_row, column, text):
+    """The CSV of write_csv with the cell in data row ``cell_row`` of ``column`` replaced."""
+    write_csv(path, 0.0)
+    lines = path.read_text().splitlines()
+    header = lines[0].split(",")
+    cells = lines[cell_row].split(",")
+    cells[header.index(column)] = text
+    lines[cell_row] = ",".join(cells)
+    path.write_text("\n".join(lines) + "\n")
+
+
+@pytest.mark.parametrize("text", ["nan", "inf", "-Infinity"])
+def test_csv_non_finite_cell_is_input_error_at_its_line(tmp_path, capsys, text):
+    req = tmp_path / "csv.yaml"
+    req.write_text(REQ, encoding="utf-8")
+    log = tmp_path / "run.csv"
+    _csv_with(log, 1234, "x_cm", text)       # line 1235 of the file (line 1: header)
+    assert main([str(req), "--log", str(log), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1
+    assert err[0].startswith(f"error: {log}:1235:") and "column 'x_cm'" in err[0]
+    assert text in err[0]
+
+
+def test_csv_duplicate_column_names_is_input_error(tmp_path, capsys):
+    req = tmp_path / "csv.yaml"
+    req.write_text(REQ, encoding="utf-8")
+    log = tmp_path / "run.csv"
+    write_csv(log, 0.0)
+    text = log.read_text()
+    log.write_text(text.replace("time_ms,x_cm,xref,w", "time_ms,x_cm,xref,x_cm", 1))
+    assert main([str(req), "--log", str(log), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [f"error: {log}:1: column name 'x_cm' appears twice (columns 2 and 4)"]

@@ -45,6 +45,17 @@ def _files(paths: list[str]) -> list[Path]:
     return out
 
 
+def _check_out(base: Path) -> None:
+    """The report folder can be made: it is not a file, nor under one."""
+    for p in (base, *base.parents):
+        if p.exists():
+            if not p.is_dir():
+                what = "is an existing file" if p == base else f"is under '{p}', a file"
+                raise InputError(f"the report folder {what}, not a folder",
+                                 file=str(base), field="--out")
+            return
+
+
 class _Progress:
     """A tqdm bar on a terminal, plain lines otherwise (CI logs)."""
 
@@ -85,6 +96,7 @@ def run(args) -> int:
                          "reports would overwrite each other)")
     single = len(loaded) == 1
     base = Path(args.out) if args.out else Path("reports")
+    _check_out(base)
     progress = _Progress(sys.stderr.isatty())
     all_results, links, failures = [], {}, []
     try:

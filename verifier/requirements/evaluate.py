@@ -52,10 +52,11 @@ class RequirementResult:
 
 
 def _num(x):
+    """A float for JSON; non-finite -> None (never a sentinel that reads like a number)."""
     if x is None:
         return None
     x = float(x)
-    return x if np.isfinite(x) else (None if np.isnan(x) else (1e308 if x > 0 else -1e308))
+    return x if np.isfinite(x) else None
 
 
 def _values_in(signal, unit: str) -> np.ndarray:
@@ -116,6 +117,13 @@ def evaluate_requirement(req: Requirement, signals: dict, events=(), *, start: f
                                     absolute=p["abs"], **bound, **window)
     passed, margin = res.passed, req.margin_in_unit(res.margin)
     message = _message(req, res)
+    if margin is not None and not np.isfinite(margin):
+        # a non-finite sample (the FMU returned NaN/inf) violates every bound by an
+        # unmeasurable amount: a failure without a margin
+        passed, margin = False, None
+        bad = ~np.isfinite(y)
+        at = f" at t = {t[np.argmax(bad)]:.4f} s" if bad.any() else ""
+        message = f"{req.signal} has a non-finite value{at}"
     t_end = float(t[-1]) if len(t) else start
     if t_end < t_until - 0.5 * step:
         # the data stop short of the window: the requirement cannot be shown to hold there

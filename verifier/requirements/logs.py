@@ -56,18 +56,24 @@ def read_recorded(path: str | Path, rf: RequirementFile) -> RecordedRun:
     """Read ``path`` (.mcap or .csv) for evaluating ``rf``."""
     path = Path(path)
     if not path.is_file():
-        raise InputError("no such log file", file=str(path))
+        raise InputError(_missing_reason(path), file=str(path))
     if path.suffix.lower() == ".csv":
         return read_csv_log(path, rf)
     from ..log import read_log  # type: ignore[attr-defined]
     data = read_log(path)
+    if getattr(data, "truncated", False):
+        # verdicts on the part before the damage would only say "the run ended early";
+        # and a signal lost with the damaged part would be misreported as unknown
+        ends = [float(s.t[-1]) for s in data.signals.values() if len(s.t)]
+        readable = (f"; readable up to t = {max(ends):g} s" if ends else
+                    "; no signal could be read")
+        raise InputError("truncated or corrupt log: the file ends early or a chunk is "
+                         f"damaged{readable}", file=str(path))
     units = {n: s.unit for n, s in data.signals.items()}
     types = {n: getattr(s, "type", "Real") for n, s in data.signals.items()}
     catalog = SignalCatalog({n: SignalInfo(n, _pint_or_blank(u), types[n])
                              for n, u in units.items()}, origin=f"the log {path.name}")
     issues = compare_metadata(data.metadata, rf)
-    if getattr(data, "truncated", False):
-        issues.append("the log file is truncated (no valid footer): the run did not finish")
     return RecordedRun(signals=data.signals, events=list(data.events),
                        status=str(getattr(data, "status", "ok")), catalog=catalog,
                        metadata=data.metadata, issues=issues,
@@ -90,6 +96,18 @@ def parameter_catalog(metadata: dict, rf: RequirementFile, path: Path) -> Signal
     return SignalCatalog(names, origin=f"the parameters of the log {path.name}")
 
 
+def _missing_reason(path: Path) -> str:
+    """Why ``path`` is not a readable file: missing, a folder, or under a non-folder."""
+    if path.is_dir():
+        return "this is a folder, not a log file"
+    for parent in path.parents:
+        if parent.exists():
+            if not parent.is_dir():
+                return f"no such log file ('{parent}' is a file, not a folder)"
+            break
+    return "no such log file"
+
+
 def _pint_or_blank(unit: str) -> str:
     try:
         return fmi_unit_to_pint(unit)
@@ -110,6 +128,12 @@ def read_csv_log(path: Path, rf: RequirementFile) -> RecordedRun:
     if len(rows) < 2:
         raise InputError("CSV log has no data rows", file=str(path), line=1)
     header = [h.strip() for h in rows[0]]
+    seen: dict[str, int] = {}
+    for j, h in enumerate(header):
+        if h in seen:   # which of the two would a signal read?
+            raise InputError(f"column name '{h}' appears twice (columns {seen[h] + 1} and "
+                             f"{j + 1})", file=str(path), line=1)
+        seen[h] = j
     data = rows[1:]
 
     def col(name: str, what: str) -> np.ndarray:
@@ -125,6 +149,9 @@ def read_csv_log(path: Path, rf: RequirementFile) -> RecordedRun:
                 raise InputError(f"column '{name}': not a number: "
                                  f"{row[j] if j < len(row) else '(missing)'!r}",
                                  file=str(path), line=i + 2) from None
+            if not math.isfinite(out[i]):   # no margin can be measured on it
+                raise InputError(f"column '{name}': not a finite number: {row[j]!r}",
+                                 file=str(path), line=i + 2)
         return out
 
     t = col(layout.time_column, "the time") * ureg.Quantity(1.0, layout.time_unit).to("s").magnitude
