@@ -19,7 +19,7 @@ SHIPPED = sorted((ROOT / "requirements").glob("*.yaml"))
 CAT = SignalCatalog({
     "plant.x_t": SignalInfo("plant.x_t", "m"), "plant.theta": SignalInfo("plant.theta", "rad"),
     "scenario.x_ref": SignalInfo("scenario.x_ref", "m"),
-    "plant.wheel_speed_rpm": SignalInfo("plant.wheel_speed_rpm", "rpm"),
+    "plant.gearbox_speed_rpm": SignalInfo("plant.gearbox_speed_rpm", "rpm"),
     "plant.imu_omega": SignalInfo("plant.imu_omega", "rad/s"),
     "plant.fallen": SignalInfo("plant.fallen", "", "Boolean")})
 

@@ -9,7 +9,7 @@ requirements:
   - id: speed
     text: wheel speed below 110 rpm
     source: paper §IV-D
-    always: {signal: plant.wheel_speed_rpm, abs: true, below: 110 rpm}
+    always: {signal: plant.gearbox_speed_rpm, abs: true, below: 110 rpm}
   - id: speed  # <- error
     text: again
-    always: {signal: plant.wheel_speed_rpm, abs: true, below: 100 rpm}
+    always: {signal: plant.gearbox_speed_rpm, abs: true, below: 100 rpm}

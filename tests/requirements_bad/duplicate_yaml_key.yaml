@@ -9,4 +9,4 @@ requirements:
   - id: speed
     text: wheel speed
     text: wheel speed again  # <- error
-    always: {signal: plant.wheel_speed_rpm, below: 110 rpm}
+    always: {signal: plant.gearbox_speed_rpm, below: 110 rpm}

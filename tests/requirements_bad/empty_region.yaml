@@ -9,6 +9,6 @@ requirements:
   - id: speed
     text: wheel speed band
     always:
-      signal: plant.wheel_speed_rpm
+      signal: plant.gearbox_speed_rpm
       below: 5 rpm
       above: 10 rpm  # <- error

@@ -9,6 +9,6 @@ requirements:
   - id: speed
     text: wheel speed
     never:  # <- error
-      signal: plant.wheel_speed_rpm
+      signal: plant.gearbox_speed_rpm
       above: 110 rpm
       below: -110 rpm

@@ -9,5 +9,5 @@ requirements:
   - id: speed
     text: wheel speed
     always:
-      signal: plant.wheel_speed_rpm
+      signal: plant.gearbox_speed_rpm
       below: fast  # <- error

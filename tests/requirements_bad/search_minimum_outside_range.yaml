@@ -15,4 +15,4 @@ requirements:
   - id: speed
     text: wheel speed below 110 rpm
     source: paper §IV-D
-    always: {signal: plant.wheel_speed_rpm, abs: true, below: 110 rpm}
+    always: {signal: plant.gearbox_speed_rpm, abs: true, below: 110 rpm}

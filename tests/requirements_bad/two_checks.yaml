@@ -8,5 +8,5 @@ scenario:
 requirements:
   - id: speed
     text: wheel speed
-    always: {signal: plant.wheel_speed_rpm, below: 110 rpm}
-    never: {signal: plant.wheel_speed_rpm, above: 110 rpm}  # <- error
+    always: {signal: plant.gearbox_speed_rpm, below: 110 rpm}
+    never: {signal: plant.gearbox_speed_rpm, above: 110 rpm}  # <- error

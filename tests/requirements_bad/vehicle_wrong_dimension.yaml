@@ -31,4 +31,4 @@ requirements:
   - id: wheel-speed
     text: The angular velocity at the gearbox output does not exceed 110 rpm.
     source: paper §IV-D
-    always: {signal: plant.wheel_speed_rpm, abs: true, below: 110 rpm}
+    always: {signal: plant.gearbox_speed_rpm, abs: true, below: 110 rpm}

@@ -9,6 +9,6 @@ requirements:
   - id: speed
     text: wheel speed
     always:
-      signal: plant.wheel_speed_rpm
+      signal: plant.gearbox_speed_rpm
       below: 110 rpm
       from: 40 s  # <- error

@@ -24,7 +24,7 @@ Format (see ``requirements/*.yaml`` for complete files)::
         tracks: {signal: plant.x_t, reference: scenario.x_ref, tolerance: 10 cm, lag: 1 s}
       - id: wheel-speed
         text: wheel speed at the gearbox output never exceeds 110 rpm
-        always: {signal: plant.wheel_speed_rpm, abs: true, below: 110 rpm}
+        always: {signal: plant.gearbox_speed_rpm, abs: true, below: 110 rpm}
 """
 
 from __future__ import annotations
