@@ -55,5 +55,5 @@ def test_verify_simulate_streams(monkeypatch, tmp_path):
 def test_recorded_run_too_long_for_memory_is_refused(loop_ssp, tmp_path):
     log = tmp_path / "never.mcap"
     with pytest.raises(InputError, match=r"GiB; run with record=False"):
-        simulate(Scenario(duration=1e4, step=1e-4), ssp=loop_ssp, log=log)
+        simulate(Scenario(duration=5e3, step=1e-4), ssp=loop_ssp, log=log)
     assert not log.exists()

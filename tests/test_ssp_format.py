@@ -291,7 +291,9 @@ def test_type_and_unit_mismatch_across_a_connection(tmp_path):
     a = build_toy_fmu(out, "A", "integrator")
     s_fmu = build_toy_fmu(out, "S", "sampled", unit="s")
     ssd = FOREIGN.replace('startConnector="y" endElement="dst" endConnector="u"',
-                          'startConnector="steps" endElement="dst" endConnector="u"')
+                          'startConnector="steps" endElement="dst" endConnector="u"') \
+        .replace('<Connector name="u" kind="input"><c:Real unit="m"/>',
+                 '<Connector name="u" kind="input"><c:Real unit="s"/>')
     ssp = _package(tmp_path / "type.ssp", ssd, {"src": a, "dst": s_fmu}, {"params.ssv": PARAMS})
     with pytest.raises(InputError, match="type mismatch: src.steps is Integer, dst.u is Real"):
         simulate(Scenario(duration=0.01), ssp=ssp)

@@ -44,6 +44,9 @@ from .yamlfile import Node, load_yaml_text
 
 SCHEMES = ("gauss-seidel", "jacobi")
 DEFAULT_STEP = 1e-3
+#: most communication steps a run may have (1e8: 28 h at 1 ms); more is a typo in the
+#: duration or step, refused before anything is allocated
+MAX_STEPS = 10 ** 8
 
 #: initial_state key -> SI unit
 STATE_UNITS = {"x_t": "m", "theta": "rad", "x_t_dot": "m/s", "theta_dot": "rad/s"}
@@ -150,9 +153,12 @@ class Scenario:
 
 def _q(node: Node, path: str, value, unit: str) -> float:
     try:
-        return parse_quantity(value, unit)
+        q = parse_quantity(value, unit)
     except UnitParseError as exc:
         raise node.error(path, str(exc)) from None
+    if not math.isfinite(q):
+        raise node.error(path, f"must be a finite quantity, got {value!r}")
+    return q
 
 
 def _mapping(node: Node, path: str, value, allowed) -> dict:
@@ -197,6 +203,9 @@ def _setpoint(node: Node, path: str, value) -> Setpoint:
     points = value.get("points")
     if not isinstance(points, list) or not points:
         raise node.error(path, "table setpoint needs 'points: [[t, x_ref], ...]' (at least one)")
+    if len(points) > TABLE_SIZE:
+        raise node.error(f"{path}.points", f"a table setpoint holds at most {TABLE_SIZE} "
+                         f"points (the Scenario FMU's table size), got {len(points)}")
     times, values = [], []
     for i, point in enumerate(points):
         where = f"{path}.points.{i}"
@@ -218,6 +227,8 @@ def override_value(value) -> tuple[Any, dict[str, int] | None]:
     if isinstance(value, bool) or isinstance(value, int):
         return value, None
     if isinstance(value, float):
+        if not math.isfinite(value):
+            raise ValueError(f"not a finite value: {value!r}")
         return value, None
     if isinstance(value, str):
         text = value.strip()
@@ -237,7 +248,10 @@ def override_value(value) -> tuple[Any, dict[str, int] | None]:
         base = q.to_base_units()
         dims = {k: int(v) if float(v).is_integer() else float(v)
                 for k, v in dict(q.dimensionality).items() if v}
-        return float(base.magnitude), dims
+        value = float(base.magnitude)
+        if not math.isfinite(value):
+            raise ValueError(f"not a finite value: '{text}'")
+        return value, dims
     raise ValueError(f"expected a number, a boolean or a quantity, got {value!r}")
 
 
@@ -274,6 +288,9 @@ def parse_scenario(node: Node, path: str = "scenario") -> Scenario:
         raise node.error(sub("duration"), f"duration must be positive (stop after start), "
                          f"got {duration:g} s")
     n = duration / step
+    if n > MAX_STEPS:
+        raise node.error(sub("duration"), f"duration {duration:g} s with step {step:g} s is "
+                         f"{n:.3g} steps, more than the {MAX_STEPS:.0e} a run may have")
     if abs(n - round(n)) > 1e-9 * max(1.0, n):
         raise node.error(sub("duration"), f"duration {duration:g} s is not a whole number of "
                          f"steps of {step:g} s")

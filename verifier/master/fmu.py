@@ -24,6 +24,22 @@ from ..errors import InputError, ToolError
 STATUS = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")
 SUPPORTED_TYPES = ("Real", "Integer", "Boolean")
 
+# fmpy's logger proxy (it formats the printf-style message, which ctypes cannot) keeps ONE
+# Python logger per process: the one of the latest fmi2Instantiate. So every instance gets
+# the same logger, below, and a message is routed to its instance by the
+# ``componentEnvironment`` pointer, a number unique to each instance.
+_LOG_TARGETS: dict[int, deque] = {}
+_next_env = [1]
+
+
+def _route_message(env, instance, status, category, message):
+    target = _LOG_TARGETS.get(env or 0)
+    if target is not None:
+        target.append((int(status), message.decode("utf-8", "replace") if message else ""))
+
+
+_LOGGER = fmi2CallbackLoggerTYPE(_route_message)
+
 
 def sha256(path: str | Path) -> str:
     h = hashlib.sha256()
@@ -121,18 +137,18 @@ class FMUInstance:
     def instantiate(self) -> None:
         from fmpy.logging import addLoggerProxy
 
-        def logger(env, instance, status, category, message):
-            text = message.decode("utf-8", "replace") if message else ""
-            self.messages.append((int(status), text))
-
+        env = _next_env[0]
+        _next_env[0] += 1
+        _LOG_TARGETS[env] = self.messages
+        self._env = env
         cb = fmi2CallbackFunctions()
-        cb.logger = fmi2CallbackLoggerTYPE(logger)
+        cb.logger = _LOGGER
+        cb.componentEnvironment = env
         from fmpy import calloc, free
         cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
         cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
         addLoggerProxy(ctypes.byref(cb))
         self._callbacks = cb
-        self._logger = logger  # keep the Python callable alive
         resource = Path(self.unzip_dir, "resources").as_uri()
         comp = self.slave.fmi2Instantiate(self.name.encode(), fmi2CoSimulation,
                                           self.md.guid.encode(), resource.encode(),
@@ -173,6 +189,7 @@ class FMUInstance:
                 pass
             self.slave = None
             self.component = None
+        _LOG_TARGETS.pop(getattr(self, "_env", 0), None)
         if self.unzip_dir and self._unzip_root is None:
             shutil.rmtree(Path(self.unzip_dir).parent, ignore_errors=True)
 

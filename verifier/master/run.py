@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import ctypes
 import json
+import math
 import platform as _platform
 import shutil
 import sys
@@ -25,8 +26,8 @@ from ..errors import InputError, ToolError
 from ..log.data import Event, Signal
 from ..log.writer import (META_PARAMETERS, META_RUN, META_SCENARIO, META_SHA256, META_SIGNALS,
                           META_VERSIONS, Field, LogWriter)
-from ..scenario import (Scenario, did_you_mean, load_scenario_file, normalise_scheme,
-                        scenario_parameters)
+from ..scenario import (MAX_STEPS, Scenario, did_you_mean, load_scenario_file,
+                        normalise_scheme, scenario_parameters)
 from ..system.model import SystemStructure
 from ..system.ssp_read import read_ssp
 from .fmu import STATUS, FMUInstance, FMUStatusError, sha256
@@ -159,6 +160,16 @@ def _check_connections(system: SystemStructure, insts: dict[str, FMUInstance]):
                 raise InputError(f"ssd:Connector '{con.name}' of component '{comp.name}': type "
                                  f"{con.type} but the FMU variable is {v.type}",
                                  file=_file(con.where), line=_line(con.where))
+            if con.unit and con.unit != (v.unit or "") and v.type == "Real":
+                # the connector describes the FMU's variable: another unit name is only
+                # accepted when it is the same unit (same dimension, factor and offset)
+                cu = _unit_def(inst, system, con.unit)
+                vu = _unit_def(inst, system, v.unit) if v.unit else (1.0, 0.0, (0,) * 7)
+                if cu is None or vu is None or cu != vu:
+                    raise InputError(f"ssd:Connector '{con.name}' of component '{comp.name}': "
+                                     f"unit '{con.unit}' contradicts the FMU, whose variable "
+                                     f"is in '{v.unit or '1'}'",
+                                     file=_file(con.where), line=_line(con.where))
     fed: dict[str, str] = {}
     for c in system.connections:
         def err(msg, c=c):
@@ -252,6 +263,8 @@ def _coerce(name: str, v, value, dims, inst, system, error) -> Any:
                     f"expected {_fmt_dims(want)}")
     ud = _unit_def(inst, system, unit)
     value = float(value)
+    if not math.isfinite(value):
+        raise error(f"{name} must be a finite number, got {value!r}")
     if ud is not None and dims is not None:
         value = (value - ud[1]) / ud[0]
     return value
@@ -325,6 +338,12 @@ def simulate(scenario: Scenario | str | Path | None = None, *, ssp: str | Path |
         if not dur > 0:
             raise InputError(f"the stop time must be after the start time (duration "
                              f"{dur:g} s)", field="duration")
+        if not (math.isfinite(h) and math.isfinite(dur)):
+            raise InputError(f"step and duration must be finite (step {h:g} s, duration "
+                             f"{dur:g} s)", field="duration")
+        if dur / h > MAX_STEPS:
+            raise InputError(f"duration {dur:g} s with step {h:g} s is {dur / h:.3g} steps, "
+                             f"more than the {MAX_STEPS:.0e} a run may have", field="duration")
         n = round(dur / h)
         if abs(n * h - dur) > 1e-9 * max(1.0, dur):
             raise InputError(f"duration {dur:g} s is not a whole number of steps of {h:g} s",
@@ -374,6 +393,8 @@ def simulate(scenario: Scenario | str | Path | None = None, *, ssp: str | Path |
         run = _Run(scenario, system, ssp_path, insts, plans, comp_order, cut, chosen, h,
                    scenario.start, n, values, init_order, connections, writer, stop_flag,
                    profile)
+        run.explicit = [*scenario.parameters, *(k for k in (parameters or {})
+                                                if k not in scenario.parameters)]
         result = run.execute()
         result.wall_time = time.perf_counter() - t_wall
         return result
@@ -565,6 +586,7 @@ class _Run:
         self.values, self.init_order, self.connections = values, init_order, connections
         self.writer, self.stop_flag, self.profile = writer, stop_flag, profile
         self.events: list[Event] = []
+        self.explicit: list[str] = []   #: parameters set by this run's scenario/overrides
         self.warnings_seen = 0
         self.fmu_time = 0.0
         self.by_name = {p.name: p for p in plans}
@@ -715,6 +737,7 @@ class _Run:
         status, message, k_reached = "completed", "", 0
         failed: dict[str, int] = {}
         end: dict[str, Any] = {}
+        rejected = False
         try:
             self.write_metadata()
             self.open_channels()
@@ -723,10 +746,12 @@ class _Run:
             try:
                 self.initialise()
             except FMUStatusError as exc:
+                # before the first step an FMU has only seen parameter values (and initial
+                # inputs): a refusal is bad input, reported with the FMU's own reason, and
+                # no log is left behind
                 failed[exc.component] = exc.status
-                status, message = exc.kind, str(exc)
-                self.event(self.t0, exc.kind, exc.component, str(exc))
-                return self._finish(status, message, -1, failed, end)
+                rejected = True
+                raise self.rejected_input(exc) from None
             k_reached = 0
             if self.stop_flag is not None and self.stop_flag[0][self.stop_flag[1]]:
                 status = "fallen"
@@ -765,7 +790,25 @@ class _Run:
         finally:
             self._teardown(failed)
             if self.writer is not None:
-                self.writer.close(end or {"status": "error", "message": "unknown"})
+                if rejected:
+                    self.writer.discard()
+                else:
+                    self.writer.close(end or {"status": "error", "message": "unknown"})
+
+    def rejected_input(self, exc: FMUStatusError) -> InputError:
+        """InputError for an FMU that refused its values in initialization, naming the
+        values this run set on it and, for one scenario parameter, its file:line."""
+        comp = exc.component
+        reason = exc.message or f"{exc.function} returned fmi2{STATUS[exc.status]}"
+        mine = [k for k in self.explicit if k.partition(".")[0] == comp]
+        text = (f"{comp} rejected its parameter values at initialization "
+                f"({exc.function} returned fmi2{STATUS[exc.status]}): {reason}")
+        if mine:
+            text += f" (set for this run: {', '.join(mine)})"
+        in_file = [k for k in mine if k in self.scenario.parameters]
+        if len(in_file) == 1 and self.scenario.file:
+            return self.scenario.parameter_error(in_file[0], text)
+        return InputError(text, field=mine[0] if len(mine) == 1 else None)
 
     def _finish(self, status, message, k_last, failed, end) -> RunResult:
         t_end = self.t0 + max(k_last, 0) * self.h

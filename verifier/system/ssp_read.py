@@ -14,6 +14,7 @@ connections or parameters, mapping transformations, malformed XML or attributes.
 
 from __future__ import annotations
 
+import math
 import posixpath
 import tempfile
 import zipfile
@@ -341,6 +342,8 @@ def _parameter(doc: _Doc, p, name: str) -> Parameter:
                 value = raw in ("true", "1")
         except ValueError:
             raise doc.error(p, f"value '{raw}' is not a valid {qn.localname}") from None
+        if qn.localname == "Real" and not math.isfinite(value):
+            raise doc.error(p, f"value '{raw}' is not finite")
         return Parameter(name, qn.localname, value, t.get("unit"), doc.where(p))
     raise doc.error(p, "needs a ssv:Real, ssv:Integer or ssv:Boolean value")
 
