@@ -113,3 +113,21 @@ def test_run_that_stops_early_keeps_a_measured_violation_but_no_pass_margin():
     res = evaluate_requirement(req, signals, start=0.0, stop=20.0, step=1e-3, status="fallen")
     assert not res.passed and res.margin is None
     assert "ended at t = 2.0000 s" in res.message
+
+
+@pytest.mark.parametrize("name, hint", [
+    ("plant.thetaa", "plant.theta"),          # misspelt variable
+    ("robot.gearbox_speed_rpm", "plant.gearbox_speed_rpm"),   # wrong component
+    ("sensors.x_ref", "scenario.x_ref"),
+    ("plant.torque_cmd", None)])              # nothing close
+def test_unknown_signal_suggests_the_closest(name, hint):
+    rf = requirement_file_from_text(TEXT.replace("signal: plant.imu_omega", f"signal: {name}"),
+                                    "t.yaml")
+    with pytest.raises(InputError) as exc:
+        rf.bind(CAT)
+    msg = str(exc.value)
+    assert f"unknown signal '{name}'" in msg
+    if hint is None:
+        assert "did you mean" not in msg
+    else:
+        assert msg.endswith(f"(did you mean '{hint}'?)")

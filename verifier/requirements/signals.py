@@ -8,7 +8,6 @@ FMU's declared unit. A catalogue can also come from a log (its channel schemas) 
 
 from __future__ import annotations
 
-import difflib
 import io
 import re
 import xml.etree.ElementTree as ET
@@ -17,6 +16,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import ToolError
+from ..names import did_you_mean
 from ..units import ureg
 
 #: FMI unit names whose spelling pint does not read as is
@@ -68,13 +68,15 @@ class SignalCatalog:
         return sorted(self.signals)
 
     def suggestion(self, name: str) -> str:
-        close = difflib.get_close_matches(name, self.names(), n=1, cutoff=0.6)
-        if not close:  # a misspelt component: try the variable part alone
+        hint = did_you_mean(name, self.names())
+        if not hint:  # a misspelt component: try the variable part alone
             var = name.rpartition(".")[2]
             by_var = {n.rpartition(".")[2]: n for n in self.names()}
-            hit = difflib.get_close_matches(var, list(by_var), n=1, cutoff=0.7)
-            close = [by_var[hit[0]]] if hit else []
-        return f" (did you mean '{close[0]}'?)" if close else ""
+            hit = did_you_mean(var, by_var)
+            if hit:   # name the full signal, not just its variable
+                best = hit[len(" (did you mean '"):-len("'?)")]
+                hint = did_you_mean(by_var[best], [by_var[best]])
+        return hint
 
     def lookup(self, name: str, error) -> SignalInfo:
         """The signal ``name``; ``error(msg)`` builds the exception when it is unknown."""
