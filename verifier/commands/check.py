@@ -3,7 +3,11 @@
 Each requirement file is simulated on the FMU closed loop (or evaluated on a recorded log),
 every requirement is judged with its margin, and the reports are written to
 ``reports/<file-stem>/``: index.html, report.md, junit.xml, results.json. A folder runs
-every ``*.yaml`` in it and adds a combined summary in the output folder.
+every ``*.yaml`` in it and adds a combined summary in the output folder. With ``--log`` the
+log's recorded scenario, run settings and parameter values are checked against the file;
+each mismatch is reported and fails the file. The run logs go to ``<out>/runs/`` with their
+whole-file SHA-256 in ``runs/SHA256SUMS``; the reports name each log by the SHA-256 of the
+log without its wall-clock record, so a rerun gives byte-identical reports.
 
 Exit code: 0 all pass, 1 any requirement fails, 2 invalid input or a tool error.
 """
