@@ -16,6 +16,12 @@ Encoding: **JSON messages described by a JSON Schema** (MCAP ``message_encoding=
   bit-identical to what the FMU returned (a non-finite value is written as ``null``);
 * the size overhead of text is taken back by the per-chunk zstd compression.
 
+Each value of a message belongs to the message's time ``t``: outputs are those at t, and an
+input holds the value belonging to t, its source's output at t - also under Gauss-Seidel,
+where a component consumes some inputs at t+h during the step from t (they appear in its
+next message). So for every connection the destination's logged input equals the source's
+logged output at the same ``t`` (the rule is in :mod:`verifier.master.graph`).
+
 Messages are stamped with ``log_time = publish_time = round(t * 1e9)``, the simulation time
 in nanoseconds, never the wall clock, so two runs with the same inputs and seed give the same
 bytes. Everything that depends on the wall clock is in a single metadata record named

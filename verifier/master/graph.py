@@ -16,7 +16,19 @@ sampled-data loop. A cycle without a stateful component is an error that names i
 for an explicit order.
 
 An explicit ``order`` overrides this: then every input is routed just before its component
-steps (classic Gauss-Seidel: each reads the newest value available).
+steps (classic Gauss-Seidel: each reads the newest value available - at t_k+1 from a
+component earlier in the order, at t_k from one later in the order, which has not stepped).
+
+Log rule
+--------
+The log (and ``RunResult``) labels every value with the time it belongs to: a component's
+outputs at t_k and each of its connected inputs with the value belonging to t_k, i.e. its
+source's output at t_k. So the consumer of a newest-value connection, which reads its
+source's output at t_k+1 during macro step k, shows that value at t_k+1, not at t_k. The
+invariant: for every connection src -> dst, the logged dst input equals the logged src
+output at the same timestamp, under every scheme (Jacobi trivially: there every input is
+set from the outputs at t_k as the step starts). How the loop achieves it is described in
+:mod:`verifier.master.loop`.
 """
 
 from __future__ import annotations

@@ -3,11 +3,22 @@
 For each macro step k (t_k = t0 + k h, computed, never accumulated):
 
 1. routes marked "start" are applied (Jacobi: all of them; derived Gauss-Seidel: the cut
-   inputs of stateful components), so they carry the outputs at t_k;
-2. each component in order: its "before" routes (outputs of components that already stepped,
-   i.e. at t_k+1), ``fmi2SetReal/Integer/Boolean`` of its connected inputs, the log message and
-   result row of communication point k (outputs at t_k and the inputs just set),
+   inputs of stateful components; explicit order: inputs from components later in the
+   order), so they carry the outputs at t_k;
+2. each component in order: the log message and result row of communication point k
+   (see below), then its "before" routes (outputs of components that already stepped,
+   i.e. at t_k+1), ``fmi2SetReal/Integer/Boolean`` of its connected inputs,
    ``fmi2DoStep(t_k, h)``, ``fmi2GetReal/Integer/Boolean`` of its outputs (now at t_k+1).
+
+Log alignment: every value logged at t_k is the value at t_k. A component's message for
+point k is taken at the start of its turn in step k, before its "before" routes: its outputs
+are then those at t_k (from its previous step) and each connected input holds the value
+*belonging to* t_k - a start route input was just set to its source's output at t_k, a
+"before" route input still holds what step k-1 set, the source's output after step k-1,
+i.e. at t_k. So for every connection src -> dst the logged dst input equals the logged src
+output at the same timestamp, under every scheme. (What the component consumes during step
+k is its inputs at t_k+1 for "before" routes - that is the Gauss-Seidel scheme; the log
+shows that value at t_k+1, where it belongs.)
 
 So in step mode a component only ever sees set -> doStep -> get: no ``fmi2Get`` follows an
 ``fmi2Set`` without a ``fmi2DoStep`` in between. Status codes are checked after every call;
@@ -72,6 +83,7 @@ def run_steps(comps, k_first: int, k_end: int, t0: float, h: float, on_warning,
              set_r, vri_r, ni_r, in_r, set_i, vri_i, ni_i, in_i, set_b, vri_b, ni_b, in_b,
              get_r, vro_r, no_r, out_r, get_i, vro_i, no_i, out_i, get_b, vro_b, no_b, out_b,
              do_step, emit) in rows:
+            emit(k, t)
             for d, di, s, si in routes:
                 d[di] = s[si]
             for d, di, s, si, f, o in routes_tf:
@@ -79,16 +91,15 @@ def run_steps(comps, k_first: int, k_end: int, t0: float, h: float, on_warning,
             if set_r is not None:
                 st = set_r(ptr, vri_r, ni_r, in_r)
                 if st:
-                    _check(st, k, pos, name, "fmi2SetReal", False, on_warning, t)
+                    _check(st, k, pos, name, "fmi2SetReal", True, on_warning, t)
             if set_i is not None:
                 st = set_i(ptr, vri_i, ni_i, in_i)
                 if st:
-                    _check(st, k, pos, name, "fmi2SetInteger", False, on_warning, t)
+                    _check(st, k, pos, name, "fmi2SetInteger", True, on_warning, t)
             if set_b is not None:
                 st = set_b(ptr, vri_b, ni_b, in_b)
                 if st:
-                    _check(st, k, pos, name, "fmi2SetBoolean", False, on_warning, t)
-            emit(k, t)
+                    _check(st, k, pos, name, "fmi2SetBoolean", True, on_warning, t)
             st = do_step(ptr, t, h, 1)
             if st:
                 _check(st, k, pos, name, "fmi2DoStep", True, on_warning, t)

@@ -116,11 +116,17 @@ class CompPlan:
             if view is not None:
                 self.record[t][k] = view
 
-    def route_all(self) -> None:
+    def route_start(self) -> None:
+        """Apply the start routes: the inputs that take their sources' outputs at t_k.
+        (The "before" route inputs already hold the values belonging to t_k, see
+        :mod:`verifier.master.loop`.)"""
         for d, di, s, si in self.start_routes:
             d[di] = s[si]
         for d, di, s, si, f, o in self.start_routes_tf:
             d[di] = s[si] * f + o
+
+    def route_before(self) -> None:
+        """Apply the "before" routes to the buffers (initialization only)."""
         for d, di, s, si in self.before_routes:
             d[di] = s[si]
         for d, di, s, si, f, o in self.before_routes_tf:

@@ -521,6 +521,7 @@ def _plan(order, insts, connections, scheme, cut):
     for c, sv, dv, f, o in connections:
         connected_inputs[c.end_element].add(dv.name)
     plans: dict[str, CompPlan] = {}
+    position = {name: i for i, name in enumerate(order)}
     for name in order:
         inst = insts[name]
         bufs = {}
@@ -532,8 +533,11 @@ def _plan(order, insts, connections, scheme, cut):
     for c, sv, dv, f, o in connections:
         src, dst = plans[c.start_element], plans[c.end_element]
         sb, db = src.buffers[sv.type], dst.buffers[dv.type]
-        at_start = scheme == "jacobi" or (cut is not None and
-                                          (c.start_element, c.end_element) in cut)
+        # a source later in the order has not stepped when its destination does: its value
+        # is the one at t_k, the same at the start of the step (and logged as such)
+        later = position[c.start_element] >= position[c.end_element]
+        at_start = scheme == "jacobi" or later or (cut is not None and
+                                                   (c.start_element, c.end_element) in cut)
         if f == 1.0 and o == 0.0:
             route = (db.inp, db.index_in(dv.name), sb.out, sb.index_out(sv.name))
             (dst.start_routes if at_start else dst.before_routes).append(route)
@@ -698,6 +702,11 @@ class _Run:
                 if b.n_out:
                     self._call(inst, f"fmi2Get{t}",
                                get(inst.component, b.vr_out, b.n_out, b.out))
+        # point 0 of a "before" route input is its source's output at t_0, as read after
+        # initialization (an FMU may refine its outputs in fmi2ExitInitializationMode); only
+        # the buffer changes: the FMU gets the input's next value before it steps
+        for p in self.plans:
+            p.route_before()
 
     def _set_values(self, inst: FMUInstance, values: dict[str, Any], when: str) -> None:
         by_type: dict[str, list] = {"Real": [], "Integer": [], "Boolean": []}
@@ -769,15 +778,16 @@ class _Run:
                                f"fmi2{STATUS[exc.status]}" + (f": {msg}" if msg else ""))
                     self.event(t, status, exc.component, message)
                     # every component not yet logged at point k is logged as it stands
+                    # (the start routes of step k are applied already)
                     for p in self.plans[exc.position + (1 if exc.emitted else 0):]:
-                        p.route_all()
                         p.emit(exc.k, t)
                     return self._finish(status, message, exc.k, failed, end)
                 if k_reached < self.n:
                     status = "fallen"
             t = self.t0 + k_reached * self.h
             for p in self.plans:
-                p.route_all()
+                p.route_start()
+            for p in self.plans:
                 p.emit(k_reached, t)
             if status == "fallen":
                 message = (f"{self.stop_flag[2]}.fallen became true at t = {t:.9g} s: the "
