@@ -101,3 +101,33 @@ def test_parameters_map_to_fmus():
     assert p["scenario.amplitude"] == 0.5 and p["scenario.period"] == 15.0
     assert p["scenario.push_amplitude"] == 4.0 and p["scenario.push_time"] == 5.0
     assert p["plant.b_w"] == pytest.approx(0.02)
+
+
+def test_one_did_you_mean_helper():
+    import verifier.master.graph
+    import verifier.master.run
+    import verifier.scenario
+    import verifier.system.closed_loop
+    import verifier.system.ssp_read
+    from verifier.names import did_you_mean
+
+    for module in (verifier.scenario, verifier.master.run, verifier.master.graph,
+                   verifier.system.closed_loop, verifier.system.ssp_read):
+        assert module.did_you_mean is did_you_mean, module.__name__
+
+
+def test_cli_time_options_are_positive_quantities(tmp_path):
+    import argparse
+
+    from verifier.commands import simulate as command
+
+    scen = tmp_path / "s.yaml"
+    scen.write_text("scenario:\n  duration: 1 s\n")
+    parser = argparse.ArgumentParser()
+    command.add_arguments(parser)
+    for option, text, needle in (("--step", "-1 ms", "must be positive"),
+                                 ("--duration", "0 s", "must be positive"),
+                                 ("--step", "1 m", "s")):
+        with pytest.raises(InputError, match=needle) as info:
+            command.run(parser.parse_args([str(scen), "--no-log", option, text]))
+        assert info.value.field == option

@@ -30,7 +30,6 @@ A bare quantity (``setpoint: 0.2 m``) is a constant setpoint.
 
 from __future__ import annotations
 
-import difflib
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -39,6 +38,7 @@ from typing import Any
 import numpy as np
 
 from .errors import InputError
+from .names import did_you_mean
 from .units import UnitParseError, parse_quantity, ureg
 from .yamlfile import Node, load_yaml_text
 
@@ -168,12 +168,6 @@ def _mapping(node: Node, path: str, value, allowed) -> dict:
         if key not in allowed:
             raise node.error(f"{path}.{key}", f"unknown key '{key}'{did_you_mean(key, allowed)}")
     return value
-
-
-def did_you_mean(name: str, candidates) -> str:
-    """``" (did you mean 'x'?)"`` for the closest candidate, or ``""``."""
-    close = difflib.get_close_matches(name, list(candidates), n=1, cutoff=0.6)
-    return f" (did you mean '{close[0]}'?)" if close else ""
 
 
 def _setpoint(node: Node, path: str, value) -> Setpoint:

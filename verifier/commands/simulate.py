@@ -12,7 +12,7 @@ from pathlib import Path
 
 from ..errors import InputError
 from ..scenario import SCHEMES, load_scenario_file
-from ..units import UnitParseError, parse_quantity
+from .options import positive_quantity
 
 
 def add_arguments(parser) -> None:
@@ -40,12 +40,7 @@ def add_arguments(parser) -> None:
 
 
 def _time(text: str | None, option: str) -> float | None:
-    if text is None:
-        return None
-    try:
-        return parse_quantity(text, "s")
-    except UnitParseError as exc:
-        raise InputError(str(exc), field=option) from None
+    return None if text is None else positive_quantity(text, "s", option)
 
 
 def parse_sets(items: list[str]) -> dict[str, str]:

@@ -36,6 +36,7 @@ from __future__ import annotations
 from collections.abc import Iterable, Mapping
 
 from ..errors import InputError
+from ..names import did_you_mean
 
 
 def find_cycle(nodes: Iterable[str], deps: Mapping[str, Iterable[str]]) -> list[str] | None:
@@ -124,8 +125,6 @@ def gauss_seidel_order(components: list[str], edges: Iterable[tuple[str, str]],
 
 def check_order(order: Iterable[str], components: list[str]) -> list[str]:
     """Validate a user-given Gauss-Seidel order: a permutation of ``components``."""
-    from ..scenario import did_you_mean
-
     order = [c.strip() for c in order]
     for c in order:
         if c not in components:

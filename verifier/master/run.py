@@ -26,8 +26,9 @@ from ..errors import InputError, ToolError
 from ..log.data import Event, Signal
 from ..log.writer import (META_PARAMETERS, META_RUN, META_SCENARIO, META_SHA256, META_SIGNALS,
                           META_VERSIONS, Field, LogWriter)
-from ..scenario import (MAX_STEPS, Scenario, did_you_mean, load_scenario_file,
-                        normalise_scheme, scenario_parameters)
+from ..names import did_you_mean
+from ..scenario import (MAX_STEPS, Scenario, load_scenario_file, normalise_scheme,
+                        scenario_parameters)
 from ..system.model import SystemStructure
 from ..system.ssp_read import read_ssp
 from .fmu import STATUS, FMUInstance, FMUStatusError, sha256

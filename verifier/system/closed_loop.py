@@ -19,6 +19,7 @@ from typing import Any
 from fmpy import read_model_description
 
 from ..errors import InputError, ToolError
+from ..names import did_you_mean
 from .model import Component, Connection, Connector, Parameter, SystemStructure, Unit
 from .ssp_write import write_ssp
 
@@ -96,8 +97,6 @@ def _variables(path) -> dict:
 
 def add_parameters(system: SystemStructure, parameters: dict[str, Any]) -> None:
     """Bind ``component.variable`` -> value (SI) as SSV parameters, typed from the FMU."""
-    from ..scenario import did_you_mean
-
     for key, value in parameters.items():
         inst, _, var = key.partition(".")
         if inst not in system.components:

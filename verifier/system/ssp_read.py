@@ -23,6 +23,7 @@ from pathlib import Path
 from lxml import etree
 
 from ..errors import InputError
+from ..names import did_you_mean
 from .model import (FMU_TYPE, NS_SSB, NS_SSC, NS_SSD, NS_SSM, NS_SSV, SSV_TYPE, TYPES, Component,
                     Connection, Connector, Parameter, SystemStructure, Unit)
 
@@ -363,7 +364,6 @@ def _connection(doc: _Doc, c, system: SystemStructure, system_connectors) -> Con
             if conn_name not in system_connectors:
                 raise err(f"the system has no connector '{conn_name}'")
         elif elem not in system.components:
-            from ..scenario import did_you_mean
             raise err(f"unknown element '{elem}'{did_you_mean(elem, system.components)}")
     if se is None or ee is None:
         # a system-level connector: an output of the system is an alias, an input has no
