@@ -433,6 +433,7 @@ def _collect_parameters(system, insts, scenario: Scenario, overrides, vehicle, d
     from ..scenario import override_value
 
     values: dict[str, dict[str, Any]] = {name: {} for name in insts}
+    design = _design_for_period(insts, scenario, overrides, vehicle, design)
 
     def apply(key, value, dims, error, strict=True):
         comp, _, var = key.partition(".")
@@ -509,6 +510,42 @@ def _collect_parameters(system, insts, scenario: Scenario, overrides, vehicle, d
             raise err(str(exc)) from None
         apply(key, value, dims, err)
     return values
+
+
+_GAINS = ("controller.K_", "controller.M_", "controller.Ad_", "controller.Bd_", "controller.C_")
+
+
+def _design_for_period(insts, scenario: Scenario, overrides, vehicle, design):
+    """The design to use when a run changes ``controller.period``.
+
+    The Controller's gains were designed for the period it was built with; running it at
+    another period with those gains is a different, untested controller. So a run that sets
+    the period without setting any gain gets the whole LQG re-derived at that period (from
+    its vehicle and design inputs), exactly what ``verify build --period`` would compile in.
+    """
+    from ..scenario import override_value
+
+    if "controller" not in insts:
+        return design
+    keys: dict[str, Any] = dict(scenario.parameters)
+    for key, raw in (overrides or {}).items():
+        if key == "controller.period":
+            try:
+                keys[key] = override_value(raw)[0]
+            except ValueError:
+                return design  # reported with its field when the overrides are applied
+        else:
+            keys[key] = None
+    period = keys.get("controller.period")
+    if period is None or any(k.startswith(_GAINS) for k in keys):
+        return design
+    from ..build.builder import resolve_vehicle
+    from ..design import DesignInputs, design_controller
+
+    if not (isinstance(period, (int, float)) and math.isfinite(period) and period > 0):
+        return design  # the FMU refuses it with its own message
+    base = getattr(design, "inputs", None) or DesignInputs()
+    return design_controller(resolve_vehicle(vehicle), base.with_values(period=float(period)))
 
 
 def _to_si(inst, system, unit, value):
