@@ -7,10 +7,11 @@
 # as "10 N ... for 0.5 s"; an impulsive push is short against the closed-loop dynamics, whose
 # fastest mechanical modes (LQR poles -10.6 and -3.9 1/s, §V-B) have time constants of
 # 0.1-0.26 s, so the pulse is 0.1 s, a rectangle at the centre of mass. The duration matters:
-# with the same requirements this model survives at most 4.03 N for 0.1 s, 2.31 N for 0.2 s
-# and 1.89 N for 0.5 s (searches at 0.1 N resolution, nominal vehicle and design, seed 1; in
-# all three the first requirement to fail is the 110 rpm wheel-speed limit). So the paper's
-# "about 4 N" is only comparable for a short pulse; a 0.5 s, 4 N push makes the vehicle fall.
+# with the same requirements this model survives at most 5.08 N for 0.1 s, 2.97 N for 0.2 s
+# and 1.80 N for 0.5 s (searches at 0.1 N resolution, nominal vehicle and design, seed 1; in
+# all three the first requirement to fail is the 110 rpm limit at the gearbox output). So the
+# paper's "about 4 N" is only comparable for a short pulse; a 0.5 s, 4 N push makes the
+# vehicle fall.
 id: push_recovery
 title: Recovery from a push at the centre of mass
 source: paper §VII, Fig 17
