@@ -23,6 +23,8 @@ import hashlib
 import struct
 from pathlib import Path
 
+from ..master.fmu import sha256
+
 _MAGIC = b"\x89MCAP0\r\n"
 _HEAD = struct.Struct("<BQ")
 _OP_DATA_END, _OP_METADATA = 0x0F, 0x0C
@@ -33,13 +35,8 @@ WALLCLOCK = b"wallclock"
 CONTENT_LABEL = "SHA-256 of the log without its wall-clock record"
 
 
-def sha256_of(path: str | Path) -> str:
-    """SHA-256 of the whole file."""
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        for block in iter(lambda: f.read(1 << 20), b""):
-            h.update(block)
-    return h.hexdigest()
+#: SHA-256 of the whole file (the master's, which also hashes the FMUs and the SSP)
+sha256_of = sha256
 
 
 def log_content_sha256(path: str | Path) -> str:
