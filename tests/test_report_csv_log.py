@@ -127,3 +127,14 @@ def test_csv_duplicate_column_names_is_input_error(tmp_path, capsys):
     assert main([str(req), "--log", str(log), "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert err == [f"error: {log}:1: column name 'x_cm' appears twice (columns 2 and 4)"]
+
+
+def test_csv_with_a_byte_order_mark_reads_like_without(tmp_path):
+    # spreadsheet exports start with U+FEFF; the time column must still be found
+    req = tmp_path / "csv.yaml"
+    req.write_text(REQ, encoding="utf-8")
+    write_csv(tmp_path / "run.csv", 0.0)
+    plain = (tmp_path / "run.csv").read_text(encoding="utf-8")
+    (tmp_path / "bom.csv").write_text(plain, encoding="utf-8-sig")
+    assert main([str(req), "--log", str(tmp_path / "run.csv"), "--out", str(tmp_path / "a")]) == 0
+    assert main([str(req), "--log", str(tmp_path / "bom.csv"), "--out", str(tmp_path / "b")]) == 0

@@ -54,10 +54,11 @@ def main(argv: list[str] | None = None) -> int:
 def _main(argv: list[str] | None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if not argv or argv[0] in ("-h", "--help") and len(argv) == 1:
-        print(build_parser("").format_help())
-        print("subcommands:")
+        out = sys.stdout if argv else sys.stderr  # no arguments is a usage error
+        print(build_parser("").format_help(), file=out)
+        print("subcommands:", file=out)
         for name, text in SUBCOMMANDS.items():
-            print(f"  {name:10s} {text}")
+            print(f"  {name:10s} {text}", file=out)
         return 0 if argv else 2
     command = argv[0] if argv[0] in SUBCOMMANDS else ""
     parser = build_parser(command)

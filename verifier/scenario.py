@@ -318,6 +318,9 @@ def parse_scenario(node: Node, path: str = "scenario") -> Scenario:
                     duration=_q(node, sub("push.duration"), block["duration"], "s"))
         if push.duration <= 0:
             raise node.error(sub("push.duration"), "push duration must be positive")
+        if not start <= push.time < start + duration:
+            raise node.error(sub("push.time"), f"the push at {push.time:g} s is outside the "
+                             f"run [{start:g} s, {start + duration:g} s)")
 
     parameters: dict[str, Any] = {}
     dims: dict[str, dict | None] = {}

@@ -5,6 +5,7 @@ One pint registry for the whole tool; everything inside the tool is SI floats.
 
 from __future__ import annotations
 
+import math
 from functools import lru_cache
 
 import pint
@@ -38,10 +39,14 @@ def parse_quantity(value, unit: str) -> float:
         raise UnitParseError(f"expected a quantity in {unit}, got {value!r}")
     if isinstance(value, (int, float)):
         if target.dimensionless:
+            if not math.isfinite(float(value)):
+                raise UnitParseError(f"must be finite, got {value!r}")
             return float(value) * ureg.Quantity(1, target).to_base_units().magnitude
         raise UnitParseError(f"missing unit: write e.g. '{value} {unit}'")
     if not isinstance(value, str) or not value.strip():
         raise UnitParseError(f"expected a quantity such as '1 {unit}', got {value!r}")
+    if "=" in value:  # pint would evaluate "1 kg=2" to something; it is a typo
+        raise UnitParseError(f"not a quantity: '{value}'")
     try:
         q = ureg.Quantity(value.strip())
     except (pint.errors.UndefinedUnitError, pint.errors.DefinitionSyntaxError) as exc:
@@ -54,7 +59,10 @@ def parse_quantity(value, unit: str) -> float:
         raise UnitParseError(
             f"wrong dimension: '{value}' is {_dim(q.dimensionality)}, expected {unit} "
             f"({_dim(target.dimensionality)})")
-    return float(q.to(target).magnitude)
+    si = float(q.to(target).magnitude)
+    if not math.isfinite(si):
+        raise UnitParseError(f"must be finite, got '{value}'")
+    return si
 
 
 def to_si(magnitude: float, unit: str) -> float:

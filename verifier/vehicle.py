@@ -165,6 +165,8 @@ def _convert(node: Node, path: str, raw, unit: str, bound: str):
         raise node.error(path, f"must not be negative, got {raw!r}")
     if not math.isfinite(value):
         raise node.error(path, f"must be finite, got {raw!r}")
+    if path == "chassis.ground_angle" and value > math.pi:
+        raise node.error(path, f"a tilt beyond 180 deg never reaches the ground, got {raw!r}")
     return value
 
 

@@ -39,8 +39,14 @@ class _Loader(yaml.SafeLoader):
     pass
 
 
-def _construct(loader: _Loader, node: yaml.Node, path: str, lines: dict[str, int]) -> Any:
+def _construct(loader: _Loader, node: yaml.Node, path: str, lines: dict[str, int],
+               done: dict[int, Any] | None = None) -> Any:
+    # an alias (*a) is the same node object again: build it once, or nested aliases make the
+    # work grow exponentially (a "billion laughs" file would hang the tool)
+    done = {} if done is None else done
     lines.setdefault(path, node.start_mark.line + 1)
+    if id(node) in done:
+        return done[id(node)]
     if isinstance(node, yaml.MappingNode):
         out: dict[str, Any] = {}
         for key_node, value_node in node.value:
@@ -52,14 +58,16 @@ def _construct(loader: _Loader, node: yaml.Node, path: str, lines: dict[str, int
                 raise InputError(f"duplicate key '{key}'", file=loader.name,
                                  line=key_node.start_mark.line + 1, field=sub)
             lines[sub] = key_node.start_mark.line + 1
-            out[key] = _construct(loader, value_node, sub, lines)
+            out[key] = _construct(loader, value_node, sub, lines, done)
+        done[id(node)] = out
         return out
     if isinstance(node, yaml.SequenceNode):
         items = []
         for i, item in enumerate(node.value):
             sub = f"{path}.{i}" if path else str(i)
             lines[sub] = item.start_mark.line + 1
-            items.append(_construct(loader, item, sub, lines))
+            items.append(_construct(loader, item, sub, lines, done))
+        done[id(node)] = items
         return items
     return loader.construct_object(node, deep=True)
 

@@ -121,7 +121,8 @@ def read_csv_log(path: Path, rf: RequirementFile) -> RecordedRun:
         raise InputError("a CSV log needs a 'csv:' block in the requirement file declaring "
                          "the time column and the signals' units", file=rf.path, line=1)
     try:
-        with open(path, newline="", encoding="utf-8") as f:
+        # utf-8-sig: spreadsheet exports often start with a byte-order mark
+        with open(path, newline="", encoding="utf-8-sig") as f:
             rows = list(csv.reader(f, delimiter=layout.delimiter))
     except (OSError, UnicodeDecodeError, csv.Error) as exc:
         raise InputError(f"cannot read CSV log: {exc}", file=str(path)) from None
