@@ -227,7 +227,8 @@ def compare_scenario(metadata: dict, rf: RequirementFile) -> tuple[list[str], se
         issues.append(f"scenario setpoint: log {logged.setpoint.kind} {logged.setpoint.params}, "
                       f"file {mine.setpoint.kind} {mine.setpoint.params}")
     if logged.push != mine.push:
-        issues.append(f"scenario push: log {logged.push}, file {mine.push}")
+        issues.append(f"scenario push: log {_push_text(logged.push)}, "
+                      f"file {_push_text(mine.push)}")
     if not _same(logged.parameters, mine.parameters):
         issues.append(f"scenario parameters: log {logged.parameters}, file {mine.parameters}")
     return issues, differs
@@ -391,3 +392,10 @@ def _same(a, b, fill=None) -> bool:
         except (TypeError, ValueError):
             return False
     return a == b
+
+
+def _push_text(push) -> str:
+    """A push as the file writes it: ``4 N at 1 s for 0.1 s`` (or ``none``)."""
+    if push is None:
+        return "none"
+    return f"{push.force:g} N at {push.time:g} s for {push.duration:g} s"
