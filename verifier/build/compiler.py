@@ -175,15 +175,9 @@ def compile_for_platform(sources_dir: Path, sources: list[str], identifier: str,
         out = Path("..") / out_dir.name / name
         cmd = [*zig, "-target", target, *CROSS_CFLAGS, *target_flags(target, name), "-I.",
                *sources, "-o", str(out), *LDLIBS]
-        try:
-            proc = subprocess.run(cmd, cwd=sources_dir, capture_output=True, text=True)
-        except OSError as exc:
-            raise ToolError(f"could not run zig cc: {exc}") from None
-        if proc.returncode != 0:
-            raise ToolError(f"compiling {name} for {target} failed ({' '.join(cmd)}):\n"
-                            f"{proc.stderr.strip()}")
-        if proc.stderr.strip():
-            notes.append(f"[{target}] {proc.stderr.strip()}")
+        diagnostics = _run(cmd, sources_dir, "zig cc", f"{name} for {target}")
+        if diagnostics:
+            notes.append(f"[{target}] {diagnostics}")
         slices.append((out_dir / name).read_bytes())
     data = universal_macho(slices) if len(slices) > 1 else slices[0]
     return data, name, "\n".join(notes)
@@ -198,11 +192,17 @@ def compile_shared_library(sources_dir: Path, sources: list[str], output_name: s
     argv = list(compiler or find_compiler())
     out = Path("..") / output_name
     cmd = [*argv, *CFLAGS, "-I.", *sources, "-o", str(out), *LDLIBS]
+    diagnostics = _run(cmd, sources_dir, f"the C compiler {argv[0]!r}", output_name)
+    return (sources_dir / out).resolve(), diagnostics
+
+
+def _run(cmd: list[str], cwd: Path, tool: str, what: str) -> str:
+    """Run one compiler command; a failure is a ToolError with the command and its output.
+    Returns the compiler's diagnostics (warnings; empty when clean)."""
     try:
-        proc = subprocess.run(cmd, cwd=sources_dir, capture_output=True, text=True)
+        proc = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True)
     except OSError as exc:
-        raise ToolError(f"could not run the C compiler {argv[0]!r}: {exc}") from None
+        raise ToolError(f"could not run {tool}: {exc}") from None
     if proc.returncode != 0:
-        raise ToolError(f"compiling {output_name} failed ({' '.join(cmd)}):\n"
-                        f"{proc.stderr.strip()}")
-    return (sources_dir / out).resolve(), proc.stderr.strip()
+        raise ToolError(f"compiling {what} failed ({' '.join(cmd)}):\n{proc.stderr.strip()}")
+    return proc.stderr.strip()
