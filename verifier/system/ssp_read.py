@@ -7,6 +7,11 @@ with an optional ``ssc:LinearTransformation``, parameter bindings from SSV files
 ``ssv:ParameterSet`` (component or system level, with ``prefix``), ``ssd:Units`` and
 ``ssd:DefaultExperiment``. Elements are matched by namespace, not by prefix.
 
+Hostile packages are refused before anything is written: an entry name that is absolute or
+has a ``..`` component, a symbolic link, a member beyond the size bounds, a component name
+that is not a plain folder name; FMUs are copied only to new files inside the extraction
+folder.
+
 Refused with an :class:`InputError` that names the element and its line: nested systems,
 signal dictionaries, non-FMU components, parameter mappings, String/Enumeration/Binary
 connections or parameters, mapping transformations, malformed XML or attributes.
@@ -15,9 +20,13 @@ connections or parameters, mapping transformations, malformed XML or attributes.
 from __future__ import annotations
 
 import math
+import os
 import posixpath
+import re
+import shutil
 import tempfile
 import zipfile
+import zlib
 from pathlib import Path
 
 from lxml import etree
@@ -80,35 +89,144 @@ class _Doc:
             raise self.error(el, f"attribute {name}='{value}' is not a number") from None
 
 
+# Bounds on what a package may make the tool read or write: the description files are parsed
+# in memory, an FMU is copied to disk; beyond these a file is refused, not read.
+MAX_XML_BYTES = 64 * 2**20
+MAX_MEMBER_BYTES = 2**30
+_S_IFMT, _S_IFLNK = 0o170000, 0o120000
+
+
+def unsafe_member_reason(name: str) -> str | None:
+    """Why a package entry name could resolve outside the package folder, or None.
+
+    Refused: absolute names (``/x``, ``C:x``, ``\\x``), a ``..`` or empty component, a
+    backslash (a separator on Windows) and NUL. Checked on the name itself, not after
+    normalisation, so ``a/../b`` is refused as well: no valid package needs it.
+    """
+    if not name:
+        return "empty name"
+    if "\0" in name:
+        return "NUL in the name"
+    if "\\" in name:
+        return "backslash in the name"
+    if name.startswith("/") or re.match(r"^[A-Za-z]:", name):
+        return "absolute name"
+    parts = name.rstrip("/").split("/")
+    if any(part in ("..", ".", "") for part in parts):
+        return "'..', '.' or empty path component"
+    return None
+
+
+def unsafe_component_name_reason(name: str) -> str | None:
+    """Why a component name cannot name a folder of its own (it is used as one), or None."""
+    if name in ("", ".", ".."):
+        return "not a plain name"
+    for bad, what in (("/", "'/'"), ("\\", "a backslash"), ("\0", "NUL")):
+        if bad in name:
+            return f"contains {what}"
+    return None
+
+
 class _Package:
-    """Access to the files of a zip or a directory package."""
+    """Access to the files of a zip or a directory package.
+
+    Every entry is checked when the package is opened, before anything is read or written:
+    a name that could resolve outside the package, a symbolic link (a zip entry with the
+    link mode, or a link anywhere in a directory package) or a member beyond the size
+    bounds makes the whole package refused.
+    """
 
     def __init__(self, path: Path):
         self.path = path
         self._zip = None
         if path.is_dir():
+            self._names = self._scan_dir()
             return
+        if not path.is_file():
+            raise InputError("not a regular file (an SSP is a zip file or a folder)",
+                             file=str(path))
         try:
             self._zip = zipfile.ZipFile(path)
         except (zipfile.BadZipFile, OSError) as exc:
-            raise InputError(f"not an SSP package (zip): {exc}", file=str(path)) from None
+            msg = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
+            raise InputError(f"not an SSP package (zip): {msg}", file=str(path)) from None
+        self._names = set()
+        for info in self._zip.infolist():
+            reason = unsafe_member_reason(info.filename)
+            if reason is None and (info.external_attr >> 16) & _S_IFMT == _S_IFLNK:
+                reason = "symbolic link"
+            if reason is None and info.file_size > MAX_MEMBER_BYTES:
+                reason = f"larger than {MAX_MEMBER_BYTES} bytes"
+            if reason is not None:
+                self._zip.close()
+                raise InputError(f"package entry {info.filename!r} refused: {reason}",
+                                 file=str(path))
+            if not info.is_dir():
+                self._names.add(info.filename)
+
+    def _scan_dir(self) -> set[str]:
+        names = set()
+        for top, dirs, files in os.walk(self.path, followlinks=False):
+            for entry in dirs + files:
+                full = Path(top) / entry
+                if full.is_symlink():
+                    raise InputError(f"package entry "
+                                     f"'{full.relative_to(self.path).as_posix()}' refused: "
+                                     "symbolic link", file=str(self.path))
+            for entry in files:
+                names.add((Path(top) / entry).relative_to(self.path).as_posix())
+        return names
 
     def names(self) -> set[str]:
-        if self._zip is not None:
-            return set(self._zip.namelist())
-        return {p.relative_to(self.path).as_posix() for p in self.path.rglob("*") if p.is_file()}
+        return set(self._names)
 
-    def read(self, name: str) -> bytes:
+    def read(self, name: str, file: str | None = None) -> bytes:
+        """Bytes of a description file of the package, at most MAX_XML_BYTES."""
+        if name not in self._names:
+            raise InputError(f"no file '{name}' in the package", file=file or str(self.path))
+        size = (self._zip.getinfo(name).file_size if self._zip is not None
+                else (self.path / name).stat().st_size)
+        if size > MAX_XML_BYTES:
+            raise InputError(f"'{name}' is larger than {MAX_XML_BYTES} bytes",
+                             file=file or str(self.path))
         if self._zip is not None:
-            return self._zip.read(name)
+            try:
+                return self._zip.read(name)
+            except (zipfile.BadZipFile, OSError, EOFError, zlib.error) as exc:
+                raise InputError(f"'{name}': corrupt package entry: {exc}",
+                                 file=str(self.path)) from None
         return (self.path / name).read_bytes()
 
     def extract(self, name: str, out_dir: Path) -> Path:
+        """Copy member ``name`` to ``out_dir/<basename>`` and return that path.
+
+        The target must lie inside ``out_dir`` once resolved, and is created new
+        (``O_EXCL``, ``O_NOFOLLOW``): an existing file or a link there is never written
+        through.
+        """
         if self._zip is None:
             return self.path / name
-        target = out_dir / name
-        target.parent.mkdir(parents=True, exist_ok=True)
-        target.write_bytes(self._zip.read(name))
+        out_dir.mkdir(parents=True, exist_ok=True)
+        target = out_dir / posixpath.basename(name)
+        root = out_dir.resolve()
+        if target.resolve().parent != root:
+            raise InputError(f"package entry '{name}' refused: resolves outside "
+                             f"{out_dir}", file=str(self.path))
+        flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_NOFOLLOW", 0)
+        try:
+            fd = os.open(target, flags, 0o644)
+        except OSError as exc:
+            raise InputError(f"cannot extract '{name}' to {target}: {exc.strerror}",
+                             file=str(self.path)) from None
+        try:
+            with os.fdopen(fd, "wb") as out, self._zip.open(name) as src:
+                shutil.copyfileobj(src, out, 2**20)
+        except (zipfile.BadZipFile, EOFError, zlib.error) as exc:
+            raise InputError(f"'{name}': corrupt package entry: {exc}",
+                             file=str(self.path)) from None
+        except OSError as exc:
+            raise InputError(f"cannot extract '{name}' to {target}: {exc.strerror}",
+                             file=str(self.path)) from None
         return target
 
     def close(self):
@@ -121,6 +239,8 @@ def _resolve(pkg_names: set[str], source: str) -> str | None:
     if source.startswith("file:") or "://" in source:
         return None
     name = posixpath.normpath(source)
+    if unsafe_member_reason(name) is not None:
+        return None
     return name if name in pkg_names else None
 
 
@@ -136,7 +256,7 @@ def read_ssp(path: str | Path, extract_dir: str | Path | None = None) -> SystemS
         if SSD_NAME not in names:
             raise InputError(f"no {SSD_NAME} in the package", file=str(path))
         ssd_file = f"{path}!/{SSD_NAME}" if not path.is_dir() else str(path / SSD_NAME)
-        doc = _Doc(ssd_file, pkg.read(SSD_NAME))
+        doc = _Doc(ssd_file, pkg.read(SSD_NAME, ssd_file))
         out = Path(extract_dir) if extract_dir else Path(tempfile.mkdtemp(prefix="ssp-"))
         return _read(doc, pkg, names, out, str(path))
     finally:
@@ -182,9 +302,14 @@ def _read(doc: _Doc, pkg: _Package, names: set[str], out_dir: Path, source: str)
             raise doc.error(el, "signal dictionary references are not supported")
         if el.tag != _q(NS_SSD, "Component"):
             raise doc.error(el, "unexpected element in ssd:Elements")
-        comp = _component(doc, el, pkg, names, out_dir)
-        if comp.name in system.components:
+        # the name becomes a folder of the extraction: checked before anything is written
+        cname = doc.attr(el, "name")
+        reason = unsafe_component_name_reason(cname)
+        if reason is not None:
+            raise doc.error(el, f"component name {reason} (it names a folder)")
+        if cname in system.components:
             raise doc.error(el, "duplicate component name")
+        comp = _component(doc, el, pkg, names, out_dir)
         system.components[comp.name] = comp
 
     # system-level parameter bindings: hierarchical names component.variable
@@ -301,7 +426,8 @@ def _bindings(doc: _Doc, el, pkg: _Package, names: set[str]) -> list[list[Parame
             member = _resolve(names, source)
             if member is None:
                 raise doc.error(b, f"source '{source}' is not a file inside the package")
-            set_doc = _Doc(f"{doc.file.rsplit('!/', 1)[0]}!/{member}", pkg.read(member))
+            set_file = f"{doc.file.rsplit('!/', 1)[0]}!/{member}"
+            set_doc = _Doc(set_file, pkg.read(member, set_file))
             set_el = set_doc.root
             if set_el.tag != _q(NS_SSV, "ParameterSet"):
                 raise set_doc.error(set_el, f"root element must be ssv:ParameterSet in "
