@@ -73,8 +73,8 @@ def run(args) -> int:
     if args.export_ssp:
         export_scenario_ssp(scenario, args.export_ssp, ssp=args.ssp, parameters=overrides)
     where = f"; log {log}" if log is not None else ""
-    if result.status in ("completed", "fallen"):
-        extra = f" ({result.message})" if result.status == "fallen" else ""
+    if result.ok:
+        extra = f" ({result.message})" if result.status != "completed" else ""
         print(f"{result.status}: {result.steps} steps of {result.step:g} s, {result.scheme} "
               f"[{', '.join(result.order)}], t = {result.end_time:g} s{extra}{where}")
         return 0

@@ -23,6 +23,9 @@ from ..errors import InputError, ToolError
 
 STATUS = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")
 SUPPORTED_TYPES = ("Real", "Integer", "Boolean")
+#: fmi2StatusKind values (fmi2FunctionTypes.h)
+FMI2_LAST_SUCCESSFUL_TIME = 2
+FMI2_TERMINATED = 3
 
 # fmpy's logger proxy (it formats the printf-style message, which ctypes cannot) keeps ONE
 # Python logger per process: the one of the latest fmi2Instantiate. So every instance gets
@@ -133,6 +136,14 @@ class FMUInstance:
         self.f_getReal, self.f_setReal = dll.fmi2GetReal, dll.fmi2SetReal
         self.f_getInteger, self.f_setInteger = dll.fmi2GetInteger, dll.fmi2SetInteger
         self.f_getBoolean, self.f_setBoolean = dll.fmi2GetBoolean, dll.fmi2SetBoolean
+        # status queries after fmi2Discard (declared here: fmpy declares them only when its
+        # own wrappers are first used)
+        dll.fmi2GetBooleanStatus.argtypes = [ctypes.c_void_p, ctypes.c_int,
+                                             ctypes.POINTER(ctypes.c_int)]
+        dll.fmi2GetBooleanStatus.restype = ctypes.c_int
+        dll.fmi2GetRealStatus.argtypes = [ctypes.c_void_p, ctypes.c_int,
+                                          ctypes.POINTER(ctypes.c_double)]
+        dll.fmi2GetRealStatus.restype = ctypes.c_int
 
     def instantiate(self) -> None:
         from fmpy.logging import addLoggerProxy
@@ -175,6 +186,28 @@ class FMUInstance:
         if status > 1:
             raise FMUStatusError(self.name, what, status, self.last_message().lstrip(": "))
         return status
+
+    def terminated_at(self) -> float | None:
+        """After a call returned fmi2Discard: the time the FMU reached when it asked to end
+        the simulation (``fmi2GetBooleanStatus(fmi2Terminated)`` true; the time from
+        ``fmi2GetRealStatus(fmi2LastSuccessfulTime)``, or None when it cannot say), else
+        ``False``. FMI 2.0 section 4.2.3: Discard with fmi2Terminated means the FMU is done,
+        not that it failed."""
+        dll = self.slave.dll
+        flag = ctypes.c_int(0)
+        try:
+            st = dll.fmi2GetBooleanStatus(self.component, FMI2_TERMINATED, ctypes.byref(flag))
+        except Exception:
+            return False
+        if st != 0 or not flag.value:
+            return False
+        t = ctypes.c_double(0.0)
+        try:
+            st = dll.fmi2GetRealStatus(self.component, FMI2_LAST_SUCCESSFUL_TIME,
+                                       ctypes.byref(t))
+        except Exception:
+            return None
+        return t.value if st == 0 else None
 
     def free(self) -> None:
         if self.slave is not None:

@@ -120,6 +120,40 @@ def run_steps(comps, k_first: int, k_end: int, t0: float, h: float, on_warning,
     return k_end
 
 
+def complete_step(comps, k: int, position: int, t0: float, h: float, on_warning) -> None:
+    """Finish macro step ``k`` after the component at ``position`` ended the simulation in
+    its ``fmi2DoStep`` (fmi2Discard with fmi2Terminated, having reached t_k+1): read its
+    outputs, then give every component after it its turn of step k (log point k, "before"
+    routes, set, doStep, get), so that point k+1 is complete for all. Start routes were
+    applied when step k began. Raises :class:`StepFailure`."""
+    t = t0 + k * h
+    for pos, c in enumerate(comps[position:], start=position):
+        inst, ptr = c.inst, c.inst.component
+        if pos > position:
+            c.emitter()(k, t)
+            for d, di, s, si in c.before_routes:
+                d[di] = s[si]
+            for d, di, s, si, f, o in c.before_routes_tf:
+                d[di] = s[si] * f + o
+            for b, setf, what in ((c.real, inst.f_setReal, "fmi2SetReal"),
+                                  (c.integer, inst.f_setInteger, "fmi2SetInteger"),
+                                  (c.boolean, inst.f_setBoolean, "fmi2SetBoolean")):
+                if b.n_in:
+                    st = setf(ptr, b.vr_in, b.n_in, b.inp)
+                    if st:
+                        _check(st, k, pos, c.name, what, True, on_warning, t)
+            st = inst.f_doStep(ptr, t, h, 1)
+            if st:
+                _check(st, k, pos, c.name, "fmi2DoStep", True, on_warning, t)
+        for b, getf, what in ((c.real, inst.f_getReal, "fmi2GetReal"),
+                              (c.integer, inst.f_getInteger, "fmi2GetInteger"),
+                              (c.boolean, inst.f_getBoolean, "fmi2GetBoolean")):
+            if b.n_out:
+                st = getf(ptr, b.vr_out, b.n_out, b.out)
+                if st:
+                    _check(st, k, pos, c.name, what, True, on_warning, t + h)
+
+
 def _check(status: int, k: int, pos: int, name: str, function: str, emitted: bool,
            on_warning, t: float) -> None:
     if status == 1:

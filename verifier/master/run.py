@@ -48,7 +48,8 @@ class RunResult:
     """Outcome of :func:`simulate`.
 
     ``signals`` by ``component.variable`` (time grid t0 + k h up to where the run stopped);
-    ``status`` is ``completed``, ``fallen``, ``discard``, ``error`` or ``fatal``; ``events``
+    ``status`` is ``completed``, ``fallen``, ``terminated`` (a component ended the simulation:
+    fmi2Discard with fmi2Terminated), ``discard``, ``error`` or ``fatal``; ``events``
     lists what happened (fallen, FMU errors and warnings); ``fmu_time`` is the wall time
     spent inside FMU calls when ``profile=True``.
     """
@@ -77,7 +78,7 @@ class RunResult:
 
     @property
     def ok(self) -> bool:
-        return self.status in ("completed", "fallen")
+        return self.status in ("completed", "fallen", "terminated")
 
 
 # ------------------------------------------------------------------------------------------
@@ -808,6 +809,12 @@ class _Run:
                     k_reached = run_steps(self.plans, 0, self.n, self.t0, self.h,
                                           self.on_warning, flag)
                 except StepFailure as exc:
+                    try:
+                        ended = self.terminated(exc)
+                    except StepFailure as later:   # a component failed finishing the step
+                        ended, exc = None, later
+                    if ended is not None:
+                        return self._finish("terminated", ended[1], ended[0], failed, end)
                     failed[exc.component] = exc.status
                     t = self.t0 + exc.k * self.h
                     msg = self.insts[exc.component].last_message().lstrip(": ")
@@ -842,6 +849,37 @@ class _Run:
                     self.writer.discard()
                 else:
                     self.writer.close(end or {"status": "error", "message": "unknown"})
+
+    def terminated(self, exc: StepFailure) -> tuple[int, str] | None:
+        """(communication point, message) when ``exc`` is an FMU ending the simulation
+        (fmi2Discard from fmi2DoStep and fmi2Terminated true): the run ends cleanly there,
+        every component logged up to that point. None for a real failure."""
+        from .loop import complete_step
+
+        inst = self.insts[exc.component]
+        if exc.status != 2 or exc.function != "fmi2DoStep":
+            return None
+        reached = inst.terminated_at()
+        if reached is False:
+            return None
+        k, t_k = exc.k, self.t0 + exc.k * self.h
+        # the step is complete when the FMU says it reached t_k+1 (or does not say)
+        full = reached is None or reached >= t_k + self.h * (1 - 1e-6)
+        if full:
+            complete_step(self.plans, k, exc.position, self.t0, self.h, self.on_warning)
+            k += 1
+            for p in self.plans:
+                p.route_start()
+            for p in self.plans:
+                p.emit(k, self.t0 + k * self.h)
+        else:
+            for p in self.plans[exc.position + 1:]:
+                p.emit(k, t_k)
+        t = self.t0 + k * self.h
+        msg = inst.last_message().lstrip(": ")
+        message = f"terminated by {exc.component} at t = {t:.9g} s" + (f": {msg}" if msg else "")
+        self.event(t, "terminated", exc.component, message)
+        return k, message
 
     def rejected_input(self, exc: FMUStatusError) -> InputError:
         """InputError for an FMU that refused its values in initialization, naming the

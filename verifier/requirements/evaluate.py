@@ -84,6 +84,11 @@ def evaluate_requirement(req: Requirement, signals: dict, events=(), *, start: f
     t_from = p.get("from", start)
     t_until = p.get("until", stop)
     sig = signals.get(req.signal)
+    if status == "terminated" and "until" not in p and sig is not None and len(sig.t):
+        # a component ended the simulation (fmi2Terminated): the run's end is the data's end,
+        # so the default window closes there; an explicit `until` beyond it still fails
+        t_until = min(t_until, float(sig.t[-1]))
+    sig = signals.get(req.signal)
     base = dict(id=req.id, text=req.text, source=req.source, check=req.check, signal=req.signal,
                 reference=req.reference, unit=req.unit, line=req.line)
     if sig is None:
