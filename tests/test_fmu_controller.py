@@ -88,32 +88,47 @@ def test_lqg_recursion_and_torque_law_match_python(controller_fmu, v, design):
         return dict(encoder_counts=int(enc[k]), gyro_raw=int(gyro[k]), accel_x_raw=int(ax[k]),
                     accel_z_raw=int(az[k]), x_ref=float(xref[k]))
 
+    # sample 0 is taken in initialization mode on the readings at t0; the step from t_k
+    # takes sample k+1 on the readings set before it (those at t_k+1, as Gauss-Seidel gives)
     start = inputs(0, 0.0)
-    r = run_controller(controller_fmu, n, 1e-3, inputs, **start)
+    r = run_controller(controller_fmu, n, 1e-3, lambda k, t: inputs(k + 1, t), **start)
     xpred = np.zeros(4)
-    for k in range(n):
+    for k in range(n + 1):
         y = np.array([v.r_w * enc[k] * v.encoder_resolution / v.gear_ratio,
                       math.atan2(-ax[k] / v.accel_sensitivity, az[k] / v.accel_sensitivity),
                       gyro[k] / v.gyro_sensitivity])
         xhat = xpred + design.M @ (y - design.C @ xpred)
         u = -design.K @ (xhat - np.array([xref[k], 0, 0, 0]))
         xpred = design.Ad @ xhat + design.Bd * u
-        # the step from t_k takes sample k: its outputs are recorded at index k + 1
-        np.testing.assert_allclose([r[name][k + 1] for name in XHAT], xhat, rtol=1e-9,
+        # sample k is recorded at index k
+        np.testing.assert_allclose([r[name][k] for name in XHAT], xhat, rtol=1e-9,
                                    atol=1e-12)
-        assert r["torque_cmd"][k + 1] == pytest.approx(u, rel=1e-9, abs=1e-12)
+        assert r["torque_cmd"][k] == pytest.approx(u, rel=1e-9, abs=1e-12)
     # the torque is -K (xhat - x_ref) of the estimate the FMU itself reports, at every sample
-    xh = np.stack([r[name] for name in XHAT], axis=1)[1:]
-    np.testing.assert_allclose(r["torque_cmd"][1:],
-                               -(xh - np.outer(xref[:n], [1, 0, 0, 0])) @ design.K,
+    xh = np.stack([r[name] for name in XHAT], axis=1)
+    np.testing.assert_allclose(r["torque_cmd"],
+                               -(xh - np.outer(xref, [1, 0, 0, 0])) @ design.K,
                                rtol=1e-12, atol=1e-14)
 
 
-def test_initialization_previews_sample_zero(controller_fmu):
-    """Outputs after initialisation equal those after the first step (same inputs)."""
-    r = run_controller(controller_fmu, 1, 1e-3, encoder_counts=50, gyro_raw=100)
-    for name in ["torque_cmd"] + XHAT:
-        assert r[name][0] == r[name][1]
+def test_initialization_sample_follows_the_latest_inputs(controller_fmu):
+    """In initialization mode sample 0 is taken again from xhat0 whenever the inputs change
+    (idempotent): the same inputs give the same outputs, whatever was set before."""
+    inst = Instance(controller_fmu, "controller")
+    try:
+        inst.slave.setupExperiment(startTime=0.0)
+        inst.slave.enterInitializationMode()
+        inst.set(encoder_counts=50, gyro_raw=100)
+        first = [inst.get(n) for n in ["torque_cmd"] + XHAT]
+        inst.set(encoder_counts=70, gyro_raw=-300)
+        other = [inst.get(n) for n in ["torque_cmd"] + XHAT]
+        inst.set(encoder_counts=50, gyro_raw=100)
+        again = [inst.get(n) for n in ["torque_cmd"] + XHAT]
+        inst.slave.exitInitializationMode()
+        after = [inst.get(n) for n in ["torque_cmd"] + XHAT]
+    finally:
+        inst.close()
+    assert first == again == after and other != first
 
 
 def test_full_state_mode_uses_the_true_state(controller_fmu, design):
@@ -128,6 +143,7 @@ def test_torque_is_held_between_samples(controller_fmu):
     """period 2 ms with 1 ms steps: a new command only every second step."""
     gyro = lambda k, t: dict(gyro_raw=100 * (k + 1))
     r = run_controller(controller_fmu, 10, 1e-3, gyro, period=2e-3)
-    u = r["torque_cmd"][1:]
-    assert np.all(u[1::2] == u[0::2])        # samples at 0, 2, 4 ms hold for two steps
+    u = r["torque_cmd"][:10]      # index k: t = k ms
+    # samples at 0 (initialization), 2, 4 ms (the steps ending there) hold for two steps
+    assert np.all(u[1::2] == u[0::2])
     assert np.all(np.diff(u[0::2]) != 0)

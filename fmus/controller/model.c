@@ -1,8 +1,13 @@
 /* Controller: discrete LQG at `period` (see spec.py for the equations).
  *
- * Sampling as in the Sensors FMU: fmi2DoStep(t, h) runs every sample instant t0 + k period in
- * [t, t + h) on the inputs set before the step; torque_cmd and the estimate are held between
- * samples. In initialization mode the outputs preview sample 0 without committing it.
+ * Sample 0 (at the start time) is taken in initialization mode, on the inputs at t0 that the
+ * master resolves there, and committed: its torque is the one the plant gets over the first
+ * step and its prediction is the prior of sample 1. fmi2DoStep(t, h) then takes every sample
+ * instant t0 + k period in (t, t + h] on the inputs set before the step, held over the step:
+ * under Gauss-Seidel (sensors before controller) those are the readings at t + h, so each
+ * sample uses the measurement of its own instant and the loop has no added latency; under
+ * Jacobi they are the readings at t, one step old (the scheme's delay). torque_cmd and the
+ * estimate are held between samples.
  */
 #include <math.h>
 
@@ -68,18 +73,14 @@ static fmi2Status check(ModelInstance *m)
     return fmi2OK;
 }
 
+/* Idempotent: every call starts again from xhat0 with the inputs as they are now. */
 fmi2Status model_init(ModelInstance *m)
 {
-    ModelInternal preview;
     int i;
     if (check(m) != fmi2OK) return fmi2Error;
     for (i = 0; i < 4; i++) m->s.xpred[i] = m->v.xhat0[i];
-    m->s.next_k = 0;
-    preview = m->s;
-    control_sample(&m->v, &preview);
-    m->s.u = preview.u;
-    for (i = 0; i < 4; i++) m->s.xhat[i] = preview.xhat[i];
-    for (i = 0; i < 3; i++) m->s.y[i] = preview.y[i];
+    control_sample(&m->v, &m->s);
+    m->s.next_k = 1;
     return fmi2OK;
 }
 
@@ -89,7 +90,7 @@ fmi2Status model_step(ModelInstance *m, fmi2Real t, fmi2Real h)
     if (check(m) != fmi2OK) return fmi2Error;
     for (;;) {
         const double ts = m->start_time + (double)m->s.next_k * T;
-        if (!(ts < t + h - eps)) break;
+        if (!(ts <= t + h + eps)) break;
         control_sample(&m->v, &m->s);
         m->s.next_k++;
     }
