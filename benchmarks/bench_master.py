@@ -1,25 +1,35 @@
-"""Benchmark of the co-simulation master on the paper's sine scenario (not a test).
+"""Benchmark of the co-simulation master against its limit and against ecos (not a test).
 
-    python benchmarks/bench_master.py [--duration 30] [--ssp FILE.ssp] [--repeat 1]
+    python benchmarks/bench_master.py [--duration 30] [--repeat 5] [--baseline DIR]
 
-Runs the closed loop (LQG + sensors, 0.5 m / 15 s sine, 1 ms) for ``--duration`` seconds of
-simulated time and prints, each measured in a fresh subprocess so peak memory is per run:
+On the sine scenario (0.5 m / 15 s, 1 ms, 4 FMUs) exported once as a stand-alone SSP
+(``verify simulate --export-ssp``), measured side by side in one run, CPU time (user + system,
+of the process or of the child process), the median of ``--repeat`` runs of each
+configuration taken in alternating rounds (round 1 runs every configuration once, then
+round 2...), so a change in machine load hits every configuration alike:
 
-* our master, Jacobi and Gauss-Seidel, with and without the MCAP log: wall time, steps/s,
-  share of the wall time spent inside FMU calls (a separate profiled run), peak RSS;
-* ecos (``ecos simulate`` on the exported .ssp, CSV on, as the issue's command) and
-  ``fmpy.ssp.simulate_ssp`` on the same .ssp;
-* the ratio of our logged run to ecos (the goal: <= 1.0);
-* peak RSS of ``verify simulate`` (log on, nothing kept in memory) for ``--duration`` and
-  ten times as long: memory must not grow with the run length.
+* the C harness (``benchmarks/harness.c``): the FMU calls of the master's loop in the same
+  order, nothing else - the limit; its final outputs are checked against the master's;
+* ``ecos simulate --noParallel --noCsv``, and with ``--csvConfig`` naming the signals our log
+  records, whole process;
+* ``verify simulate --no-log`` and ``--log``, whole process;
+* ``simulate()`` in-process: the stepping loop (``RunResult.loop_cpu``), without and with
+  the MCAP log, with the compiled kernel and with the Python reference loop;
+* ``verify requirements/`` (every shipped requirement file, ``--jobs 1``), and the same with
+  the version in ``--baseline DIR`` (a checkout of an earlier version) when given;
+
+then the issue's targets next to the measured ratios, and the peak memory of ``verify
+simulate --log`` for ``--duration`` and ten times as long (it must not grow).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import resource
 import shutil
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -27,6 +37,7 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(ROOT))
 
 SCENARIO = """scenario:
@@ -37,11 +48,19 @@ SCENARIO = """scenario:
 """
 
 
-def _peak_mib(children: bool = False) -> float:
-    """Peak resident memory of this process (VmHWM: unlike ru_maxrss it is not inherited
-    across exec from the parent), or of the waited-for children (ecos)."""
-    if children:
-        return resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0
+def _cpu_children() -> float:
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
+def _child(cmd: list[str], cwd: Path, env=None) -> tuple[float, subprocess.CompletedProcess]:
+    """CPU seconds of the child process running ``cmd`` (user + system)."""
+    c0 = _cpu_children()
+    cp = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, env=env)
+    return _cpu_children() - c0, cp
+
+
+def _peak_mib() -> float:
     try:
         for line in Path("/proc/self/status").read_text().splitlines():
             if line.startswith("VmHWM:"):
@@ -52,60 +71,105 @@ def _peak_mib(children: bool = False) -> float:
 
 
 def one(config: dict) -> dict:
-    """Run one configuration in this process and return its measurements."""
-    from verifier.scenario import scenario_from_text
+    """One in-process configuration, in a fresh process (``--one``)."""
+    from verifier.master import simulate
 
     kind = config["kind"]
-    duration = config["duration"]
-    ssp = config["ssp"]
-    steps = round(duration / 1e-3)
-    out: dict = {"steps": steps}
-    if kind == "master":
-        from verifier.master import simulate
-        scen = scenario_from_text(SCENARIO.format(duration=duration))
-        log = config.get("log")
-        t = time.perf_counter()
-        r = simulate(scen, ssp=ssp, log=log, scheme=config["scheme"],
-                     profile=config.get("profile", False), record=config.get("record", True))
-        out["wall"] = time.perf_counter() - t
-        out["status"] = r.status
-        if r.fmu_time is not None:
-            out["fmu_time"] = r.fmu_time
-        if log:
-            out["log_bytes"] = Path(log).stat().st_size
-    elif kind == "cli":
+    if kind == "inprocess":
+        r = simulate(config["scenario"], ssp=config["ssp"], log=config.get("log"),
+                     record=False, kernel=config["kernel"])
+        return {"cpu": r.loop_cpu, "steps": r.steps, "status": r.status}
+    if kind == "plan":
+        return dump_plan(config)
+    if kind == "cli":
         from verifier.cli import main as cli_main
-        scen = Path(config["work"]) / f"scenario-{duration:g}.yaml"
-        scen.write_text(SCENARIO.format(duration=duration))
-        log = Path(config["work"]) / f"cli-{duration:g}.mcap"
-        t = time.perf_counter()
-        code = cli_main(["simulate", str(scen), "--ssp", ssp, "--log", str(log)])
-        out["wall"] = time.perf_counter() - t
-        out["status"] = "completed" if code == 0 else f"exit {code}"
-        out["log_bytes"] = log.stat().st_size
-    elif kind == "ecos":
-        t = time.perf_counter()
-        cp = subprocess.run([config["ecos"], "simulate", "--path", ssp, "--stepSize", "0.001",
-                             "--stopTime", str(duration), "-l", "warn"], cwd=config["cwd"],
-                            capture_output=True, text=True)
-        out["wall"] = time.perf_counter() - t
-        out["status"] = "completed" if cp.returncode == 0 else f"failed: {cp.stderr[-200:]}"
-    elif kind == "fmpy":
-        from fmpy.ssp.simulation import simulate_ssp
-        t = time.perf_counter()
-        simulate_ssp(ssp, stop_time=duration, step_size=1e-3)
-        out["wall"] = time.perf_counter() - t
-        out["status"] = "completed"
-    out["peak_mib"] = _peak_mib(children=kind == "ecos")
-    return out
+        code = cli_main(["simulate", config["scenario"], "--ssp", config["ssp"], "--log",
+                         config["log"]])
+        return {"status": "completed" if code == 0 else f"exit {code}",
+                "peak_mib": _peak_mib(), "log_bytes": Path(config["log"]).stat().st_size}
+    raise ValueError(kind)
+
+
+def dump_plan(config: dict) -> dict:
+    """Run the scenario with an observer that writes the master's plan for the C harness,
+    and return the run's final Real outputs (to compare with the harness')."""
+    from verifier.master import simulate
+    from verifier.master.observers import Observer
+    from verifier.master.plan import TYPES
+
+    work = Path(config["work"])
+
+    class Dump(Observer):
+        def started(self, run):
+            lines = []
+            stop = run.stop_flag
+            pos = {p.name: i for i, p in enumerate(run.plans)}
+            stop_c = pos[stop[2]] if stop else -1
+            stop_i = stop[1] if stop else -1
+            lines.append(f"{run.t0!r} {run.h!r} {run.n} {stop_c} {stop_i} {len(run.plans)}")
+            for p in run.plans:
+                inst = p.inst
+                lib_dir = work / "fmu" / p.name
+                if lib_dir.exists():
+                    shutil.rmtree(lib_dir)
+                shutil.copytree(inst.unzip_dir, lib_dir)
+                lib = lib_dir / "binaries" / "linux64" / f"{inst.cs.modelIdentifier}.so"
+                uri = (lib_dir / "resources").as_uri()
+                lines.append(f"{lib} {p.name} {inst.md.guid} {uri}")
+                for t in TYPES:
+                    b = p.buffers[t]
+                    lines.append(f"{b.n_out} {b.n_in} "
+                                 + " ".join(str(v.valueReference) for v in b.outputs) + " "
+                                 + " ".join(str(v.valueReference) for v in b.inputs))
+                vals = run.values[p.name]
+                lines.append(str(len(vals)))
+                for var, value in vals.items():
+                    v = inst.variables[var]
+                    ty = TYPES.index(v.type)
+                    lines.append(f"{ty} {v.valueReference} "
+                                 f"{float(int(value)) if ty else value!r}")
+            order = {name: i for i, name in enumerate(run.order)}
+            routes = []
+            index = {}
+            for c, sv, dv, f, o in run.connections:
+                src, dst = run.by_name[c.start_element], run.by_name[c.end_element]
+                sb, db = src.buffers[sv.type], dst.buffers[dv.type]
+                at_start = (run.scheme == "jacobi" or order[src.name] >= order[dst.name]
+                            or (run.cut is not None and (src.name, dst.name) in run.cut))
+                tf = int(f != 1.0 or o != 0.0)
+                index[c.end] = len(routes)
+                routes.append(f"{int(at_start)} {TYPES.index(sv.type)} {pos[dst.name]} "
+                              f"{db.n_out + db.index_in(dv.name)} {pos[src.name]} "
+                              f"{sb.index_out(sv.name)} {tf} {f!r} {o!r}")
+            lines.append(str(len(routes)))
+            lines += routes
+            steps = []
+            for key in run.init_order:
+                comp, _, var = key.partition(".")
+                p = run.by_name[comp]
+                v = p.inst.variables[var]
+                b = p.buffers[v.type]
+                ty = TYPES.index(v.type)
+                if v.causality == "output":
+                    steps.append(f"0 {pos[comp]} {ty} {v.valueReference} {b.index_out(var)}")
+                else:
+                    steps.append(f"1 {index[key]} {ty} {v.valueReference} "
+                                 f"{b.n_out + b.index_in(var)}")
+            lines.append(str(len(steps)))
+            lines += steps
+            (work / "plan.txt").write_text("\n".join(lines) + "\n")
+            self.reals = [f"{p.name}.{v.name}" for p in run.plans for v in p.real.outputs]
+
+    dump = Dump()
+    r = simulate(config["scenario"], ssp=config["ssp"], record=True, observers=[dump])
+    return {"final": [float(r[name].values[-1]) for name in dump.reals], "steps": r.steps}
 
 
 def _sub(config: dict) -> dict:
     cp = subprocess.run([sys.executable, __file__, "--one", json.dumps(config)],
                         capture_output=True, text=True)
     if cp.returncode != 0:
-        return {"wall": float("nan"), "status": f"failed: {cp.stderr.strip()[-300:]}",
-                "peak_mib": float("nan"), "steps": 0}
+        return {"cpu": float("nan"), "status": f"failed: {cp.stderr.strip()[-300:]}"}
     return json.loads(cp.stdout.strip().splitlines()[-1])
 
 
@@ -128,70 +192,168 @@ def _ecos_binary(work: Path) -> str | None:
     return str(copy)
 
 
+def _csv_config(path: Path, signals: list[str]) -> Path:
+    by: dict[str, list[str]] = {}
+    for s in signals:
+        comp, _, var = s.partition(".")
+        by.setdefault(comp, []).append(var)
+    parts = ['<ecos:LogConfig xmlns:ecos="http://github.com/Ecos-platform/ecos">',
+             "  <ecos:components>"]
+    for comp, names in by.items():
+        parts.append(f'    <ecos:component name="{comp}">')
+        parts += [f'      <ecos:variable name="{n}"/>' for n in names]
+        parts.append("    </ecos:component>")
+    parts += ["  </ecos:components>", "</ecos:LogConfig>"]
+    path.write_text("\n".join(parts) + "\n")
+    return path
+
+
+def _harness(work: Path) -> Path:
+    from verifier.build.compiler import find_compiler
+    exe = work / "harness"
+    cmd = [*find_compiler(), "-O2", "-std=c99", "-o", str(exe), str(HERE / "harness.c"), "-ldl"]
+    subprocess.run(cmd, check=True, capture_output=True)
+    return exe
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--duration", type=float, default=30.0, help="simulated seconds")
-    ap.add_argument("--ssp", help="closed-loop SSP (default: build the FMUs into a temp dir)")
-    ap.add_argument("--repeat", type=int, default=1, help="runs per configuration (best kept)")
+    ap.add_argument("--repeat", type=int, default=5, help="rounds (median kept; >= 5)")
+    ap.add_argument("--baseline", help="checkout of an earlier version for the verify "
+                    "requirements/ comparison")
+    ap.add_argument("--no-requirements", action="store_true",
+                    help="skip the verify requirements/ rows")
     ap.add_argument("--one", help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.one:
         print(json.dumps(one(json.loads(args.one))))
         return 0
 
+    from verifier.log import read_log
     from verifier.master import default_ssp, export_scenario_ssp
     from verifier.scenario import scenario_from_text
 
     work = Path(tempfile.mkdtemp(prefix="bench-master-"))
-    base = Path(args.ssp) if args.ssp else default_ssp(build_dir=work / "fmus")
+    steps = round(args.duration / 1e-3)
+    scen_path = work / "sine.yaml"
+    scen_path.write_text(SCENARIO.format(duration=args.duration))
     scen = scenario_from_text(SCENARIO.format(duration=args.duration))
-    ssp = str(export_scenario_ssp(scen, work / "BalancingRobot.ssp", ssp=base))
-    common = {"duration": args.duration, "ssp": ssp}
+    ssp = str(export_scenario_ssp(scen, work / "BalancingRobot.ssp",
+                                  ssp=default_ssp(build_dir=work / "fmus")))
+    py = sys.executable
+    verify = [py, "-m", "verifier.cli"]
+    log = str(work / "run.mcap")
+    ref = _sub({"kind": "inprocess", "scenario": str(scen_path), "ssp": ssp, "log": log,
+                "kernel": "c"})
+    signals = list(read_log(log).signals)
 
-    rows = []
-    for scheme in ("jacobi", "gauss-seidel"):
-        for logged in (True, False):
-            cfg = dict(common, kind="master", scheme=scheme,
-                       log=str(work / f"{scheme}.mcap") if logged else None)
-            res = min((_sub(cfg) for _ in range(args.repeat)), key=lambda r: r["wall"])
-            prof = _sub(dict(cfg, profile=True))
-            res["fmu_share"] = prof.get("fmu_time", float("nan")) / prof["wall"]
-            rows.append((f"master {scheme}, {'log' if logged else 'no log'}", res))
-    exe = _ecos_binary(work)
-    if exe:
-        res = min((_sub(dict(common, kind="ecos", ecos=exe, cwd=str(work)))
-                   for _ in range(args.repeat)), key=lambda r: r["wall"])
-        rows.append(("ecos simulate (CSV on)", res))
+    plan = _sub({"kind": "plan", "scenario": str(scen_path), "ssp": ssp, "work": str(work)})
+    exe = _harness(work)
+    ecos = _ecos_binary(work)
+    csv_cfg = _csv_config(work / "LogConfig.xml", signals)
+
+    def harness():
+        cpu, cp = _child([str(exe), str(work / "plan.txt")], work)
+        out = json.loads(cp.stdout)
+        agree = out["final"] == plan["final"] and out["steps"] == plan["steps"]
+        return out["loop_cpu"], "same final outputs as the master" if agree else \
+            "final outputs DIFFER from the master's"
+
+    def proc(cmd):
+        def run():
+            cpu, cp = _child(cmd, work)
+            return cpu, "ok" if cp.returncode == 0 else f"exit {cp.returncode}: " \
+                f"{(cp.stderr or cp.stdout).strip()[-200:]}"
+        return run
+
+    def inproc(kernel, logged):
+        def run():
+            r = _sub({"kind": "inprocess", "scenario": str(scen_path), "ssp": ssp,
+                      "log": log if logged else None, "kernel": kernel})
+            return r["cpu"], r["status"]
+        return run
+
+    configs = [
+        ("C harness: the master's FMU calls only (limit)", "harness", harness),
+        ("ecos simulate --noParallel --noCsv", "ecos", None),
+        (f"ecos --noParallel --csvConfig ({len(signals)} signals)", "ecos_csv", None),
+        ("verify simulate --no-log", "cli_nolog",
+         proc([*verify, "simulate", str(scen_path), "--ssp", ssp, "--no-log"])),
+        ("verify simulate --log run.mcap", "cli_log",
+         proc([*verify, "simulate", str(scen_path), "--ssp", ssp, "--log", log])),
+        ("simulate() in-process, no log: the loop", "loop", inproc("c", False)),
+        ("simulate() in-process, MCAP log: the loop", "loop_log", inproc("c", True)),
+        ("  same, Python reference loop, no log", "py_loop", inproc("python", False)),
+        ("  same, Python reference loop, MCAP log", "py_loop_log", inproc("python", True)),
+    ]
+    if ecos:
+        configs[1] = (configs[1][0], "ecos", proc(
+            [ecos, "simulate", "--path", ssp, "--stepSize", "0.001", "--stopTime",
+             str(args.duration), "--noParallel", "--noCsv", "-l", "warn"]))
+        configs[2] = (configs[2][0], "ecos_csv", proc(
+            [ecos, "simulate", "--path", ssp, "--stepSize", "0.001", "--stopTime",
+             str(args.duration), "--noParallel", "--csvConfig", str(csv_cfg), "-l", "warn"]))
     else:
-        rows.append(("ecos simulate", {"status": "not installed (pip install ecospy)",
-                                       "wall": float("nan"), "peak_mib": float("nan"),
-                                       "steps": 0}))
-    rows.append(("fmpy.ssp.simulate_ssp", _sub(dict(common, kind="fmpy"))))
+        configs = [c for c in configs if not c[1].startswith("ecos")]
+    if not args.no_requirements:
+        req = str(ROOT / "requirements")
+        configs.append(("verify requirements/ (--jobs 1)", "req",
+                        proc([*verify, req, "--jobs", "1", "--out", str(work / "rep")])))
+        if args.baseline:
+            base = Path(args.baseline).resolve()
+            env = dict(os.environ, PYTHONPATH=str(base))
 
-    print(f"sine scenario, {args.duration:g} s at 1 ms ({round(args.duration / 1e-3)} steps), "
-          f"4 FMUs, {ssp}")
-    print(f"{'run':34s} {'wall s':>8s} {'steps/s':>9s} {'in FMUs':>8s} {'peak MiB':>9s}  status")
-    for name, r in rows:
-        sps = r["steps"] / r["wall"] if r.get("wall") and r["wall"] == r["wall"] else float("nan")
-        share = r.get("fmu_share")
-        share_text = f"{100 * share:7.1f}%" if share is not None and share == share else \
-            f"{'-':>8s}"
-        print(f"{name:34s} {r['wall']:8.3f} {sps:9.0f} {share_text} {r['peak_mib']:9.1f}  "
-              f"{r['status']}")
+            def baseline():
+                cpu, cp = _child([py, "-m", "verifier.cli", req, "--jobs", "1", "--out",
+                                  str(work / "rep-base")], work, env=env)
+                return cpu, "ok" if cp.returncode in (0, 1) else f"exit {cp.returncode}"
+            configs.append((f"  same, baseline {base.name}", "req_base", baseline))
+
+    samples: dict[str, list[float]] = {key: [] for _, key, _ in configs}
+    status: dict[str, str] = {}
+    for _ in range(args.repeat):
+        for _, key, run in configs:
+            cpu, st = run()
+            samples[key].append(cpu)
+            if st not in ("ok", "completed") or key not in status:
+                status[key] = st
+    med = {k: statistics.median(v) for k, v in samples.items()}
+
+    print(f"sine scenario, {args.duration:g} s at 1 ms ({steps} steps), 4 FMUs, exported SSP; "
+          f"CPU time, median of {args.repeat} alternating rounds")
+    print(f"| run | CPU s | per 1 ms step | status |\n|---|---|---|---|")
+    for name, key, _ in configs:
+        per = f"{1e6 * med[key] / steps:.1f} us" if not key.startswith("req") else "-"
+        print(f"| {name} | {med[key]:.3f} | {per} | {status[key]} |")
     print()
-    print("verify simulate (log streamed, record=False): peak memory against run length")
+
+    def ratio(a, b):
+        return med[a] / med[b] if a in med and b in med and med[b] else float("nan")
+    targets = [
+        ("verify simulate --no-log / ecos --noCsv", ratio("cli_nolog", "ecos"), "<= 1.0"),
+        ("verify simulate --log / ecos with CSV", ratio("cli_log", "ecos_csv"), "<= 0.5"),
+        ("verify simulate --log / --no-log", ratio("cli_log", "cli_nolog"), "<= 1.5"),
+        ("in-process loop, no log / C harness", ratio("loop", "harness"), "<= 1.5"),
+        ("in-process loop with MCAP log, per step [us]",
+         1e6 * med["loop_log"] / steps, "<= 5"),
+    ]
+    if "req_base" in med:
+        targets.append(("verify requirements/: baseline / now", ratio("req_base", "req"),
+                        ">= 5"))
+    print("| target | measured | goal |\n|---|---|---|")
+    for name, value, goal in targets:
+        print(f"| {name} | {value:.2f} | {goal} |")
+    print()
+    print("verify simulate --log: peak memory against run length")
     for factor in (1, 10):
         dur = args.duration * factor
-        r = _sub(dict(common, kind="cli", duration=dur, work=str(work)))
-        print(f"  {dur:7g} s simulated: wall {r['wall']:8.3f} s, peak RSS {r['peak_mib']:7.1f} "
-              f"MiB, log {r.get('log_bytes', 0) / 2 ** 20:6.1f} MiB  {r['status']}")
-    logged = [r for n, r in rows if n.startswith("master") and n.endswith(", log")]
-    ecos = [r for n, r in rows if n.startswith("ecos") and r["wall"] == r["wall"]]
-    if ecos:
-        best = min(r["wall"] for r in logged)
-        worst = max(r["wall"] for r in logged)
-        print(f"ratio master (logging on) / ecos: {best / ecos[0]['wall']:.2f} .. "
-              f"{worst / ecos[0]['wall']:.2f} (goal <= 1.0)")
+        path = work / f"long-{factor}.yaml"
+        path.write_text(SCENARIO.format(duration=dur))
+        r = _sub({"kind": "cli", "scenario": str(path), "ssp": ssp,
+                  "log": str(work / f"long-{factor}.mcap")})
+        print(f"  {dur:7g} s simulated: peak RSS {r.get('peak_mib', float('nan')):7.1f} MiB, "
+              f"log {r.get('log_bytes', 0) / 2 ** 20:6.2f} MiB  {r.get('status')}")
     shutil.rmtree(work, ignore_errors=True)
     return 0
 

@@ -1,15 +1,18 @@
-"""MCAP log writer and reader, checked with the independent ``mcap`` reader and jsonschema."""
+"""MCAP log writer and reader, checked with the independent ``mcap`` reader (CRCs validated)
+and ``mcap-protobuf-support``'s decoder, which builds the message classes from the
+FileDescriptorSet in the file."""
 
 from __future__ import annotations
 
 import json
 import math
+import struct
 import tracemalloc
 
-import jsonschema
 import numpy as np
 import pytest
 from mcap.reader import make_reader
+from mcap_protobuf.decoder import DecoderFactory
 
 from verifier.errors import InputError
 from verifier.log import Field, LogWriter, read_log
@@ -53,20 +56,24 @@ def test_roundtrip_is_bit_exact(tmp_path):
     assert [(e.kind, e.message) for e in d.events] == [("info", "done")]
 
 
-def test_non_finite_values_are_null_and_read_as_nan(tmp_path):
-    _write(tmp_path / "n.mcap", 3, values=[(math.nan, 1.0), (math.inf, -math.inf), (2.0, 3.0)])
+def test_non_finite_values_are_kept_bit_exact(tmp_path):
+    odd_nan = struct.unpack("<d", struct.pack("<Q", 0x7FF8_0000_0000_0123))[0]
+    _write(tmp_path / "n.mcap", 3, values=[(math.nan, 1.0), (math.inf, -math.inf),
+                                           (odd_nan, 3.0)])
     d = read_log(tmp_path / "n.mcap")
-    x = d["plant.x"].values
-    assert math.isnan(x[0]) and math.isnan(x[1]) and x[2] == 2.0
+    x, v = d["plant.x"].values, d["plant.v"].values
+    assert math.isnan(x[0]) and x[1] == math.inf and v[1] == -math.inf
+    assert struct.pack("<d", x[2]) == struct.pack("<d", odd_nan)
     with open(tmp_path / "n.mcap", "rb") as f:
-        msgs = [json.loads(m.data) for _, _, m in make_reader(f).iter_messages(["/plant"])]
-    assert msgs[0]["x"] is None and msgs[1]["v"] is None
+        msgs = [m for _, _, _, m in make_reader(f, decoder_factories=[DecoderFactory()])
+                .iter_decoded_messages(["/plant"])]
+    assert math.isnan(msgs[0].x) and msgs[1].x == math.inf and msgs[1].v == -math.inf
 
 
 def test_independent_reader_schema_chunks_and_times(tmp_path):
     _write(tmp_path / "c.mcap", 5000, chunk_size=16 * 1024)
     with open(tmp_path / "c.mcap", "rb") as f:
-        reader = make_reader(f, validate_crcs=True)
+        reader = make_reader(f, validate_crcs=True, decoder_factories=[DecoderFactory()])
         header = reader.get_header()
         summary = reader.get_summary()
         assert header.profile == "balance-verifier"
@@ -74,18 +81,27 @@ def test_independent_reader_schema_chunks_and_times(tmp_path):
         assert all(c.compression == "zstd" and c.compressed_size < c.uncompressed_size
                    for c in summary.chunk_indexes)
         schema = next(s for s in summary.schemas.values() if s.name == "verifier.plant")
-        assert schema.encoding == "jsonschema"
-        doc = json.loads(schema.data)
-        assert doc["properties"]["x"]["unit"] == "m"
-        assert doc["properties"]["counts"] == {"type": "integer", "causality": "input"}
+        assert schema.encoding == "protobuf"
+        channel = next(c for c in summary.channels.values() if c.topic == "/plant")
+        assert channel.message_encoding == "protobuf"
+        fields = {f["name"]: f for f in json.loads(channel.metadata["fields"])}
+        assert fields["x"]["unit"] == "m" and fields["x"]["description"] == "position"
+        assert fields["counts"]["causality"] == "input" and fields["t"]["unit"] == "s"
         n = 0
-        validator = jsonschema.Draft202012Validator(doc)
-        for _, channel, message in reader.iter_messages(topics=["/plant"]):
-            body = json.loads(message.data)
-            validator.validate(body)
-            assert message.log_time == message.publish_time == round(body["t"] * 1e9)
+        for _, ch, message, decoded in reader.iter_decoded_messages(topics=["/plant"]):
+            assert message.log_time == message.publish_time == round(decoded.t * 1e9)
+            assert decoded.x == n * 0.1 and decoded.v == -n / 3  # bit-exact doubles
+            assert decoded.counts == n - 50 and decoded.flag == (n % 3 == 0)
+            assert message.sequence == n
             n += 1
-        assert n == 5000 == summary.statistics.channel_message_counts[channel.id]
+        assert n == 5000 == summary.statistics.channel_message_counts[ch.id]
+        # the message indexes point at the messages (random access by time)
+        some = list(reader.iter_messages(topics=["/plant"],
+                                         starting_at=round(4200 * 1e-3 * 1e9),
+                                         ending_before=round(4300 * 1e-3 * 1e9)))
+        assert [m.sequence for _, _, m in some] == list(range(4200, 4300))
+        events = [json.loads(m.data) for _, _, m in reader.iter_messages(["/events"])]
+        assert events == [{"t": 5.0, "kind": "info", "component": "plant", "message": "done"}]
 
 
 def test_partial_file_until_closed_and_truncation_tolerated(tmp_path):

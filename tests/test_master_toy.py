@@ -87,7 +87,6 @@ def test_integer_and_boolean_connections(loop_ssp):
 
 
 def test_log_holds_what_the_result_holds(loop_ssp, tmp_path):
-    import jsonschema
     from mcap.reader import make_reader
 
     log = tmp_path / "toy.mcap"
@@ -103,18 +102,19 @@ def test_log_holds_what_the_result_holds(loop_ssp, tmp_path):
     run = data.metadata["run"]
     assert run["scheme"] == "jacobi" and run["steps"] == str(N) and run["seed"] == "3"
     assert set(json.loads(json.dumps(data.metadata["sha256"]))) == {"plant", "ctrl", "ssp"}
-    # every message validates against its channel's JSON Schema; log_time = t in ns
+    # every message decodes by its schema in the file (mcap-protobuf-support, no project
+    # code) to the result's values; log_time = t in ns
+    from mcap_protobuf.decoder import DecoderFactory
     with open(log, "rb") as f:
-        reader = make_reader(f)
+        reader = make_reader(f, validate_crcs=True, decoder_factories=[DecoderFactory()])
         summary = reader.get_summary()
         assert {c.compression for c in summary.chunk_indexes} == {"zstd"}
-        validators = {}
-        for schema, channel, message in reader.iter_messages(topics=["/plant"]):
-            doc = json.loads(message.data)
-            if schema.id not in validators:
-                validators[schema.id] = jsonschema.Draft202012Validator(json.loads(schema.data))
-            validators[schema.id].validate(doc)
-            assert message.log_time == round(doc["t"] * 1e9)
+        k = 0
+        for _, channel, message, doc in reader.iter_decoded_messages(topics=["/plant"]):
+            assert message.log_time == round(doc.t * 1e9)
+            assert doc.y == r["plant.y"].values[k] and doc.bu == r["plant.bu"].values[k]
+            k += 1
+        assert k == N + 1
 
 
 def test_fmi_error_mid_run_is_a_clean_stop(tmp_path):

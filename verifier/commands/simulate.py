@@ -35,6 +35,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--duration", metavar="TIME", help="run length, e.g. '10 s'")
     parser.add_argument("--vehicle", metavar="FILE",
                         help="vehicle file whose parameters replace the FMUs' for this run")
+    parser.add_argument("--kernel", choices=("c", "python"),
+                        help="stepping loop: the compiled kernel (default) or the Python "
+                        "reference loop (same calls, byte-identical log)")
     parser.add_argument("--export-ssp", metavar="FILE.ssp",
                         help="also write a stand-alone SSP of this scenario for other engines")
 
@@ -69,7 +72,7 @@ def run(args) -> int:
     # memory does not grow with the run length
     result = simulate(scenario, ssp=args.ssp, log=log, scheme=args.scheme, order=order,
                       parameters=overrides, step=step, duration=duration,
-                      vehicle=args.vehicle, record=False)
+                      vehicle=args.vehicle, record=False, kernel=args.kernel)
     if args.export_ssp:
         export_scenario_ssp(scenario, args.export_ssp, ssp=args.ssp, parameters=overrides)
     where = f"; log {log}" if log is not None else ""

@@ -1,5 +1,10 @@
 """Read a run log back into numpy arrays per signal, with units, metadata and events.
 
+Two encodings: the fixed-layout protobuf messages written since the bulk encoding
+(:mod:`verifier.log.protobuf`; decoded with one ``frombuffer`` per channel, with a generic
+protobuf decode for messages of any other layout) and the JSON messages with a JSON Schema
+of earlier logs.
+
 One sequential pass over the records (no reliance on the summary section), so a file cut
 short by a killed process is still read up to its last complete chunk (``truncated=True``).
 Chunk CRCs are checked. The independent ``mcap`` package reads the same files (tests).
@@ -121,7 +126,9 @@ def read_log(path: str | Path) -> LogData:
         raise InputError("no such log file", file=str(path))
     data = LogData()
     schemas: dict[int, dict] = {}
+    proto_schemas: dict[int, Schema] = {}
     channels: dict[int, tuple[str, list[str], dict]] = {}
+    proto_channels: dict[int, Channel] = {}
     columns: dict[int, list] = {}
     raw = path.read_bytes()
     try:
@@ -131,9 +138,15 @@ def read_log(path: str | Path) -> LogData:
             elif isinstance(record, Schema):
                 if record.encoding == "jsonschema":
                     schemas[record.id] = json.loads(record.data)
+                elif record.encoding == "protobuf":
+                    proto_schemas[record.id] = record
             elif isinstance(record, Channel):
-                if record.id in channels:
+                if record.id in channels or record.id in proto_channels:
                     continue  # repeated in the summary section
+                if record.message_encoding == "protobuf":
+                    proto_channels[record.id] = record
+                    columns[record.id] = []
+                    continue
                 schema = schemas.get(record.schema_id, {})
                 props = schema.get("properties", {})
                 channels[record.id] = (record.topic, list(props), props)
@@ -146,6 +159,17 @@ def read_log(path: str | Path) -> LogData:
         if not channels and not data.metadata:
             raise InputError(f"not a readable MCAP log: {exc}", file=str(path)) from None
         data.truncated = True
+
+    for cid, channel in proto_channels.items():
+        schema = proto_schemas.get(channel.schema_id)
+        if schema is None:
+            continue
+        component = channel.topic.lstrip("/")
+        try:
+            data.signals.update(_protobuf_signals(component, channel, schema, columns[cid]))
+        except (ValueError, KeyError, TypeError) as exc:
+            raise InputError(f"channel {channel.topic}: undecodable protobuf messages: {exc}",
+                             file=str(path)) from None
 
     for cid, (topic, names, props) in channels.items():
         # one json.loads for the whole channel: much faster than one per message
@@ -183,3 +207,50 @@ def read_log(path: str | Path) -> LogData:
     if end and "status" in end:
         data.status = end["status"]
     return data
+
+
+def _protobuf_signals(component: str, channel, schema, blobs: list[bytes]) -> dict:
+    """Signals of one protobuf channel: names, units, descriptions from the channel's
+    ``fields`` metadata, types and field numbers from the FileDescriptorSet."""
+    from .protobuf import decode_fixed, schema_fields
+
+    layout = schema_fields(schema.data, schema.name)
+    if layout is None or not layout or layout[0][:2] != ("t", "Real"):
+        raise ValueError(f"schema {schema.name} is not a message this tool writes")
+    meta = json.loads(channel.metadata.get("fields", "[]"))
+    by_field = {m.get("field", m.get("name")): m for m in meta}
+    types = [ty for _, ty, _ in layout[1:]]
+    numbers = [n for _, _, n in layout]
+    arr = decode_fixed(blobs, types) if numbers == list(range(1, len(layout) + 1)) else None
+    if arr is not None:
+        cols = {"t": arr["t"], **{f"v{i}": arr[f"v{i}"] for i in range(len(types))}}
+    else:
+        cols = _generic_decode(schema, blobs, layout)
+    t = np.array(cols["t"], dtype=np.float64)
+    out = {}
+    for i, (field, ty, _) in enumerate(layout[1:]):
+        m = by_field.get(field, {})
+        dtype = {"Real": np.float64, "Integer": np.int64, "Boolean": np.bool_}[ty]
+        values = np.array(cols[f"v{i}"]).astype(dtype)
+        out[f"{component}.{m.get('name', field)}"] = Signal(
+            t=t, values=values, unit=m.get("unit", ""), description=m.get("description", ""),
+            type=ty)
+    return out
+
+
+def _generic_decode(schema, blobs: list[bytes], layout) -> dict:
+    """Columns ``t``, ``v0``... by the protobuf library, for messages that do not have the
+    fixed layout (another writer may omit default values or order fields differently)."""
+    from google.protobuf import descriptor_pb2, descriptor_pool, message_factory
+
+    pool = descriptor_pool.DescriptorPool()
+    for fd in descriptor_pb2.FileDescriptorSet.FromString(schema.data).file:
+        pool.Add(fd)
+    cls = message_factory.GetMessageClass(pool.FindMessageTypeByName(schema.name))
+    names = [name for name, _, _ in layout]
+    rows = []
+    for b in blobs:
+        msg = cls.FromString(b)
+        rows.append([getattr(msg, n) for n in names])
+    table = list(zip(*rows)) if rows else [()] * len(names)
+    return {("t" if i == 0 else f"v{i - 1}"): col for i, col in enumerate(table)}

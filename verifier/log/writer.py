@@ -1,20 +1,25 @@
 """Streaming MCAP writer for co-simulation runs.
 
-Encoding: **JSON messages described by a JSON Schema** (MCAP ``message_encoding="json"``,
-``schema encoding="jsonschema"``), one channel per component (topic ``/plant``,
-``/sensors``...), one message per communication point holding the simulation time ``t``
-[s] and every output and input of that component. We chose JSON + JSON Schema because
+Encoding: **protobuf messages with their FileDescriptorSet in the file** (MCAP
+``message_encoding="protobuf"``, ``schema encoding="protobuf"``, Foxglove's native encoding),
+one channel per component (topic ``/plant``, ``/sensors``...), one message per communication
+point holding the simulation time ``t`` [s] and every output and input of that component,
+with fixed-width field types so that every message of a channel has one byte layout
+(:mod:`verifier.log.protobuf`). A chunk of communication points is encoded at once: the
+master hands over its chunk arrays and the Message records are one NumPy structured-array
+write (:meth:`LogWriter.write_chunk`), framed into MCAP chunks by :mod:`verifier.log.mcap_file`.
+Why: the earlier encoding, JSON text per message through the ``mcap`` writer's per-message
+framing, cost 40 us per 1 ms step of the closed loop - thirty times the FMUs themselves; this
+one costs a few percent of them (README, benchmark section). Foxglove, the ``mcap`` CLI and
+``mcap-protobuf-support`` decode the messages without generated code; doubles are written as
+their IEEE bytes, so values (NaN and infinities included) read back bit-exact.
 
-* Foxglove, the ``mcap`` CLI and any language's standard library read it without generated
-  code or a schema compiler (protobuf or flatbuffers would need both, ROS 2 messages need a
-  ROS distribution);
-* the schema is plain text inside the file, so a log is self-describing: every property
-  carries its SI ``unit``, the FMI ``causality`` and the FMU's ``description`` as JSON Schema
-  annotations, and types are exact (``number`` for Real, ``integer`` for Integer,
-  ``boolean`` for Boolean);
-* floats are written with Python's shortest round-trip ``repr``, so values read back are
-  bit-identical to what the FMU returned (a non-finite value is written as ``null``);
-* the size overhead of text is taken back by the per-chunk zstd compression.
+Each channel's metadata holds ``component`` and ``fields``: a JSON list of the message's
+fields (``t`` first) with the FMU variable ``name``, the protobuf ``field`` name, the FMI
+``type``, the SI ``unit``, the FMI ``causality`` and the FMU's ``description``; the
+``signals`` metadata record repeats every signal's unit. Logs written before this encoding
+(JSON messages with a JSON Schema) are still read (:mod:`verifier.log.reader`). Events are
+few and stay JSON with a JSON Schema on ``/events``.
 
 Each value of a message belongs to the message's time ``t``: outputs are those at t, and an
 input holds the value belonging to t, its source's output at t - also under Gauss-Seidel,
@@ -23,31 +28,34 @@ next message). So for every connection the destination's logged input equals the
 logged output at the same ``t`` (the rule is in :mod:`verifier.master.graph`).
 
 Messages are stamped with ``log_time = publish_time = round(t * 1e9)``, the simulation time
-in nanoseconds, never the wall clock, so two runs with the same inputs and seed give the same
-bytes. Everything that depends on the wall clock is in a single metadata record named
-``wallclock`` written last with fixed-width fields, so it does not shift the offsets of the
-rest of the file either: reruns differ only inside that record.
+in nanoseconds, never the wall clock, and their ``sequence`` is the communication point's
+index k, so two runs with the same inputs and seed give the same bytes. Everything that
+depends on the wall clock is in a single metadata record named ``wallclock`` written last
+with fixed-width fields, so it does not shift the offsets of the rest of the file either:
+reruns differ only inside that record.
 
 The file is written under ``<name>.partial`` and renamed when :meth:`LogWriter.close`
 succeeds, so a killed process never leaves a file that looks complete. A run that fails
 part-way still closes the log normally with the failure in the ``end`` record and an
-``error`` event, giving a valid file with everything up to the failure. Chunks (256 KiB by
-default) are compressed and written as the run goes, so memory does not grow with the run.
+``error`` event, giving a valid file with everything up to the failure. Chunks (one per
+chunk of the master, about 1000 points) are compressed and written as the run goes, so
+memory does not grow with the run.
 """
 
 from __future__ import annotations
 
 import json
-import math
 import os
 import time
 from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
 
-from mcap.writer import CompressionType, Writer
+import numpy as np
 
 from ..errors import ToolError
+from .mcap_file import MESSAGE_HEADER, McapFile, message_record
+from .protobuf import file_descriptor_set, payload_dtype, proto_names
 
 #: metadata record names
 META_RUN = "run"
@@ -62,7 +70,7 @@ META_WALLCLOCK = "wallclock"
 EVENTS_TOPIC = "/events"
 PROFILE = "balance-verifier"
 
-_JSON_TYPES = {"Real": "number", "Integer": "integer", "Boolean": "boolean"}
+PACKAGE = "verifier"
 
 
 @dataclass(frozen=True)
@@ -76,28 +84,14 @@ class Field:
     causality: str = "output"   #: output | input | parameter | local
 
 
-def component_schema(component: str, fields: list[Field]) -> dict:
-    """JSON Schema (draft 2020-12) of the messages of ``component``'s channel."""
-    props: dict[str, dict] = {"t": {"type": "number", "unit": "s",
-                                    "description": "simulation time of the communication point"}}
-    for f in fields:
-        prop: dict[str, object] = {"type": _JSON_TYPES[f.type]}
-        if f.type == "Real":
-            prop = {"type": ["number", "null"]}  # null: the FMU returned a non-finite value
-        if f.unit:
-            prop["unit"] = f.unit
-        if f.description:
-            prop["description"] = f.description
-        prop["causality"] = f.causality
-        props[f.name] = prop
-    return {
-        "$schema": "https://json-schema.org/draft/2020-12/schema",
-        "title": f"{component} communication point",
-        "type": "object",
-        "properties": props,
-        "required": list(props),
-        "additionalProperties": False,
-    }
+def channel_fields(fields: list[Field], proto: list[str]) -> str:
+    """The ``fields`` channel metadata: JSON list, ``t`` first."""
+    rows = [{"name": "t", "field": "t", "type": "Real", "unit": "s", "causality": "independent",
+             "description": "simulation time of the communication point"}]
+    for f, p in zip(fields, proto):
+        rows.append({"name": f.name, "field": p, "type": f.type, "unit": f.unit,
+                     "causality": f.causality, "description": f.description})
+    return json.dumps(rows, separators=(",", ":"))
 
 
 EVENT_SCHEMA = {
@@ -117,10 +111,10 @@ EVENT_SCHEMA = {
 
 
 class Channel:
-    """Encoder of one component's messages: a precompiled ``%`` template, no dict per step.
+    """One component's channel: the fixed byte layout of its Message records.
 
-    ``fields`` must be ordered Reals first, then Integers, then Booleans; :meth:`write` takes
-    the three value sequences in that order (the master's buffers).
+    ``fields`` must be ordered Reals first, then Integers, then Booleans (the master's
+    buffers). :meth:`write` adds one message; the master uses :meth:`LogWriter.write_chunk`.
     """
 
     def __init__(self, writer: "LogWriter", channel_id: int, fields: list[Field]):
@@ -133,39 +127,56 @@ class Channel:
         self.n_real = sum(f.type == "Real" for f in fields)
         self.n_int = sum(f.type == "Integer" for f in fields)
         self.n_bool = sum(f.type == "Boolean" for f in fields)
-        parts = ['{"t":%r']
-        for f in fields:
-            spec = {"Real": "%r", "Integer": "%d", "Boolean": "%s"}[f.type]
-            parts.append(f'{json.dumps(f.name)}:{spec}')
-        self._template = ",".join(parts) + "}"
-        self._slow = self._template.replace("%r", "%s", self.n_real + 1)
-        self._names = [f.name for f in fields]
-        self._add = writer._mcap.add_message
+        payload, template = payload_dtype([f.type for f in fields])
+        head = np.zeros(1, dtype=MESSAGE_HEADER)
+        head["op"], head["length"], head["channel"] = 0x05, 22 + payload.itemsize, channel_id
+        self.dtype = np.dtype({"names": ["head", "msg"], "formats": [MESSAGE_HEADER, payload],
+                               "offsets": [0, MESSAGE_HEADER.itemsize],
+                               "itemsize": MESSAGE_HEADER.itemsize + payload.itemsize})
+        self.template = head.tobytes() + template
 
-    def encode(self, t: float, reals, ints=(), bools=()) -> bytes:
-        """JSON bytes of one message (``reals`` a list of floats, as ``ctypes_array[:]``)."""
-        if bools:
-            bools = [_JSON_BOOL[b != 0] for b in bools]
-        # sum() is non-finite iff some value is (or the sum overflows: then the slow path
-        # is taken needlessly but harmlessly)
-        if reals and not math.isfinite(sum(reals)):
-            values = ["null" if not math.isfinite(v) else repr(v) for v in reals]
-            return (self._slow % (repr(t), *values, *ints, *bools)).encode()
-        return (self._template % (t, *reals, *ints, *bools)).encode()
+    def fill(self, rec, ks, t, ns, reals, ints, bools) -> None:
+        """Write the variable parts of records ``rec`` (a structured array of
+        :attr:`dtype`): points ``ks`` at times ``t`` (``ns``), value columns."""
+        h = rec["head"]
+        h["sequence"] = ks
+        h["log_time"] = ns
+        h["publish_time"] = ns
+        m = rec["msg"]
+        m["t"] = t
+        i = 0
+        for cols, n in ((reals, self.n_real), (ints, self.n_int)):
+            for j in range(n):
+                m[f"v{i}"] = cols[:, j]
+                i += 1
+        for j in range(self.n_bool):
+            m[f"v{i}"] = bools[:, j] != 0
+            i += 1
 
     def write(self, t: float, reals, ints=(), bools=()) -> None:
+        """One message at time ``t`` [s] (a value sequence per type)."""
+        rec = np.frombuffer(bytearray(self.template), dtype=self.dtype)
         ns = round(t * 1e9)
-        self._add(self.id, ns, self.encode(t, reals, ints, bools), ns)
-
-
-_JSON_BOOL = ("false", "true")
+        k = self._writer._next_sequence(self.id)
+        self.fill(rec, [k], [t], [ns], np.array([reals], dtype=np.float64).reshape(1, -1),
+                  np.array([ints], dtype=np.int32).reshape(1, -1),
+                  np.array([bools], dtype=np.int32).reshape(1, -1))
+        self._writer._add_pending(self.id, ns, rec.tobytes())
 
 
 class LogWriter:
-    """Write one run's log. Use as a context manager or call :meth:`close` in ``finally``."""
+    """Write one run's log. Use as a context manager or call :meth:`close` in ``finally``.
+
+    ``chunk_size`` [bytes]: messages added one at a time (:meth:`Channel.write`, events) are
+    written as a chunk when they reach it; :meth:`write_chunk` writes one chunk per call.
+    ``compression``: ``"zstd"`` (level 1: the run's messages compress about fivefold
+    anyway) or ``"none"``.
+    """
 
     def __init__(self, path: str | Path, *, chunk_size: int = 256 * 1024,
                  compression: str = "zstd"):
+        if compression not in ("zstd", "none"):
+            raise ValueError(f"unsupported compression {compression!r}")
         self.path = Path(path)
         self.partial = self.path.with_name(self.path.name + ".partial")
         try:
@@ -173,12 +184,16 @@ class LogWriter:
             self._stream = open(self.partial, "wb")
         except OSError as exc:
             raise ToolError(f"cannot write log {self.path}: {exc.strerror}") from None
-        comp = {"zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4,
-                "none": CompressionType.NONE}[compression]
-        self._mcap = Writer(self._stream, chunk_size=chunk_size, compression=comp)
-        self._mcap.start(profile=PROFILE)
+        from .. import __version__
+        self._file = McapFile(self._stream, "zstd" if compression == "zstd" else "")
+        self._file.start(PROFILE, f"balance-verifier {__version__}")
+        self._chunk_size = chunk_size
         self._channels: dict[str, Channel] = {}
         self._events_id: int | None = None
+        self._pending: list[tuple[int, int, bytes]] = []   #: (channel, log_time, record)
+        self._pending_bytes = 0
+        self._sequence: dict[int, int] = {}
+        self._steps: dict[tuple, tuple] = {}
         self._closed = False
         self._wall_start = time.time()
         self._perf_start = time.perf_counter()
@@ -188,31 +203,106 @@ class LogWriter:
         """A metadata record; values are converted to text (JSON for non-strings)."""
         if name == META_WALLCLOCK:
             raise ValueError("the wallclock record is written by close()")
-        self._mcap.add_metadata(name, {str(k): v if isinstance(v, str) else json.dumps(v)
-                                       for k, v in data.items()})
+        self._file.metadata(name, {str(k): v if isinstance(v, str) else json.dumps(v)
+                                   for k, v in data.items()})
 
     def channel(self, component: str, fields: list[Field]) -> Channel:
-        schema = json.dumps(component_schema(component, fields), separators=(",", ":"))
-        sid = self._mcap.register_schema(f"verifier.{component}", "jsonschema", schema.encode())
-        cid = self._mcap.register_channel(f"/{component}", "json", sid,
-                                          {"component": component})
+        proto = proto_names([f.name for f in fields])
+        schema = file_descriptor_set(PACKAGE, component, list(zip(proto, [f.type for f in
+                                                                           fields])))
+        sid = self._file.schema(f"{PACKAGE}.{component}", "protobuf", schema)
+        cid = self._file.channel(f"/{component}", "protobuf", sid,
+                                 {"component": component,
+                                  "fields": channel_fields(fields, proto)})
         ch = Channel(self, cid, fields)
         self._channels[component] = ch
         return ch
 
+    def write_chunk(self, t0: float, h: float, k0: int, rows: int, channels) -> None:
+        """Messages of communication points ``k0 .. k0+rows-1`` (t_k = t0 + k h) of every
+        channel, as one MCAP chunk: ``channels`` is a list of (Channel, reals, ints, bools)
+        with 2-D arrays whose rows are the points (Booleans as integers, nonzero = true).
+        In the chunk the messages are ordered by point, then by channel in list order."""
+        if rows <= 0:
+            return
+        key = tuple(ch.id for ch, *_ in channels)
+        step = self._steps.get(key)
+        if step is None or len(step[0]) < rows:
+            cap = max(rows, step[0].shape[0] if step else 0)
+            offsets, off = [], 0
+            for ch, *_ in channels:
+                offsets.append(off)
+                off += ch.dtype.itemsize
+            dt = np.dtype({"names": [f"c{j}" for j in range(len(channels))],
+                           "formats": [ch.dtype for ch, *_ in channels],
+                           "offsets": offsets, "itemsize": off})
+            template = b"".join(ch.template for ch, *_ in channels)
+            buf = np.frombuffer(bytearray(template * cap), dtype=dt)
+            step = (buf, offsets)
+            self._steps[key] = step
+        buf, offsets = step
+        ks = np.arange(k0, k0 + rows, dtype=np.int64)
+        t = t0 + ks.astype(np.float64) * h          # as the master's t0 + k * h
+        ns = np.rint(t * 1e9).astype(np.uint64)     # round(t * 1e9), ties to even
+        rec = buf[:rows]
+        for j, (ch, reals, ints, bools) in enumerate(channels):
+            ch.fill(rec[f"c{j}"], ks, t, ns, reals[:rows], ints[:rows], bools[:rows])
+        size = buf.dtype.itemsize
+        head = b"".join(r for _, _, r in self._pending)
+        indexes = self._pending_indexes()
+        base = np.arange(rows, dtype=np.uint64) * np.uint64(size) + np.uint64(len(head))
+        for (ch, *_), off in zip(channels, offsets):
+            times, offs = indexes.get(ch.id, (np.zeros(0, np.uint64), np.zeros(0, np.uint64)))
+            indexes[ch.id] = (np.concatenate([times, ns]),
+                              np.concatenate([offs, base + np.uint64(off)]))
+        self._pending, self._pending_bytes = [], 0
+        self._file.chunk(head + rec.tobytes(), indexes)
+
     def event(self, t: float, kind: str, component: str = "", message: str = "") -> None:
         if self._events_id is None:
-            sid = self._mcap.register_schema("verifier.event", "jsonschema",
-                                             json.dumps(EVENT_SCHEMA, separators=(",", ":"))
-                                             .encode())
-            self._events_id = self._mcap.register_channel(EVENTS_TOPIC, "json", sid, {})
+            sid = self._file.schema("verifier.event", "jsonschema",
+                                    json.dumps(EVENT_SCHEMA, separators=(",", ":")).encode())
+            self._events_id = self._file.channel(EVENTS_TOPIC, "json", sid, {})
         ns = round(t * 1e9)
         data = json.dumps({"t": t, "kind": kind, "component": component, "message": message},
                           separators=(",", ":")).encode()
-        self._mcap.add_message(self._events_id, ns, data, ns)
+        seq = self._next_sequence(self._events_id)
+        self._add_pending(self._events_id, ns, message_record(self._events_id, seq, ns, data),
+                          raw=True)
+
+    def _next_sequence(self, cid: int) -> int:
+        k = self._sequence.get(cid, 0)
+        self._sequence[cid] = k + 1
+        return k
+
+    def _add_pending(self, cid: int, ns: int, record: bytes, raw: bool = False) -> None:
+        self._pending.append((cid, ns, record))
+        self._pending_bytes += len(record)
+        if self._pending_bytes >= self._chunk_size:
+            self._write_pending()
+
+    def _pending_indexes(self) -> dict:
+        by: dict[int, tuple[list, list]] = {}
+        pos = 0
+        for cid, ns, rec in self._pending:
+            times, offs = by.setdefault(cid, ([], []))
+            times.append(ns)
+            offs.append(pos)
+            pos += len(rec)
+        return {cid: (np.array(t, dtype=np.uint64), np.array(o, dtype=np.uint64))
+                for cid, (t, o) in by.items()}
+
+    def _write_pending(self) -> None:
+        if self._pending:
+            records = b"".join(r for _, _, r in self._pending)
+            indexes = self._pending_indexes()
+            self._pending, self._pending_bytes = [], 0
+            self._file.chunk(records, indexes)
 
     def flush(self) -> None:
-        self._mcap.flush()
+        """Write the messages added one at a time so far and flush the file."""
+        self._write_pending()
+        self._stream.flush()
 
     def close(self, end: dict | None = None) -> Path:
         """Write the ``end`` record, the ``wallclock`` record, the summary; rename into place."""
@@ -220,10 +310,11 @@ class LogWriter:
             return self.path
         self._closed = True
         try:
+            self._write_pending()
             if end is not None:
                 self.metadata(META_END, end)
-            self._mcap.add_metadata(META_WALLCLOCK, self._wallclock())
-            self._mcap.finish()
+            self._file.metadata(META_WALLCLOCK, self._wallclock())
+            self._file.finish()
             self._stream.close()
             os.replace(self.partial, self.path)
         except OSError as exc:

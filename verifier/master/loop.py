@@ -5,8 +5,8 @@ For each macro step k (t_k = t0 + k h, computed, never accumulated):
 1. routes marked "start" are applied (Jacobi: all of them; derived Gauss-Seidel: the cut
    inputs of stateful components; explicit order: inputs from components later in the
    order), so they carry the outputs at t_k;
-2. each component in order: the log message and result row of communication point k
-   (see below), then its "before" routes (outputs of components that already stepped,
+2. each component in order: its values are copied into row k - k_first of its chunk arrays,
+   the communication point k of the log and of the result (see below), then its "before" routes (outputs of components that already stepped,
    i.e. at t_k+1), ``fmi2SetReal/Integer/Boolean`` of its connected inputs,
    ``fmi2DoStep(t_k, h)``, ``fmi2GetReal/Integer/Boolean`` of its outputs (now at t_k+1).
 
@@ -23,6 +23,10 @@ shows that value at t_k+1, where it belongs.)
 So in step mode a component only ever sees set -> doStep -> get: no ``fmi2Get`` follows an
 ``fmi2Set`` without a ``fmi2DoStep`` in between. Status codes are checked after every call;
 Discard, Error and Fatal stop the run (:class:`StepFailure`); Warning becomes an event.
+
+This loop is the reference implementation; the compiled kernel (:mod:`verifier.master.kernel`)
+makes the same calls in the same order and is what runs by default (``simulate(...,
+kernel="python")`` selects this one).
 """
 
 from __future__ import annotations
@@ -49,9 +53,10 @@ class StepFailure(Exception):
 
 def run_steps(comps, k_first: int, k_end: int, t0: float, h: float, on_warning,
               stop_flag=None) -> int:
-    """Run macro steps ``k_first .. k_end-1``; returns the index of the communication point
-    reached (k_end, or k+1 when ``stop_flag`` - a (buffer, index) pair such as the plant's
-    ``fallen`` output - became true after step k). Raises :class:`StepFailure`."""
+    """Run macro steps ``k_first .. k_end-1`` writing rows ``k - k_first`` of the components'
+    chunk arrays; returns the index of the communication point reached (k_end, or k+1 when
+    ``stop_flag`` - a (buffer, index) pair, the declared stop output - became true after
+    step k). Raises :class:`StepFailure`."""
     # Flatten what the loop touches into tuples once: attribute lookups are the main cost
     # of a Python loop.
     rows = []
@@ -67,7 +72,7 @@ def run_steps(comps, k_first: int, k_end: int, t0: float, h: float, on_warning,
             inst.f_getReal if r.n_out else None, r.vr_out, r.n_out, r.out,
             inst.f_getInteger if i.n_out else None, i.vr_out, i.n_out, i.out,
             inst.f_getBoolean if b.n_out else None, b.vr_out, b.n_out, b.out,
-            inst.f_doStep, c.emitter(),
+            inst.f_doStep, c.capturer(k_first),
         ))
     start_routes = [rt for c in comps for rt in c.start_routes]
     start_routes_tf = [rt for c in comps for rt in c.start_routes_tf]
@@ -83,7 +88,7 @@ def run_steps(comps, k_first: int, k_end: int, t0: float, h: float, on_warning,
              set_r, vri_r, ni_r, in_r, set_i, vri_i, ni_i, in_i, set_b, vri_b, ni_b, in_b,
              get_r, vro_r, no_r, out_r, get_i, vro_i, no_i, out_i, get_b, vro_b, no_b, out_b,
              do_step, emit) in rows:
-            emit(k, t)
+            emit(k)
             for d, di, s, si in routes:
                 d[di] = s[si]
             for d, di, s, si, f, o in routes_tf:
@@ -120,17 +125,19 @@ def run_steps(comps, k_first: int, k_end: int, t0: float, h: float, on_warning,
     return k_end
 
 
-def complete_step(comps, k: int, position: int, t0: float, h: float, on_warning) -> None:
+def complete_step(comps, k: int, position: int, t0: float, h: float, on_warning,
+                  k_first: int) -> None:
     """Finish macro step ``k`` after the component at ``position`` ended the simulation in
     its ``fmi2DoStep`` (fmi2Discard with fmi2Terminated, having reached t_k+1): read its
-    outputs, then give every component after it its turn of step k (log point k, "before"
-    routes, set, doStep, get), so that point k+1 is complete for all. Start routes were
+    outputs, then give every component after it its turn of step k (point k into chunk row
+    k - k_first, "before" routes, set, doStep, get), so that point k+1 is complete for all.
+    Runs after either kernel returned. Start routes were
     applied when step k began. Raises :class:`StepFailure`."""
     t = t0 + k * h
     for pos, c in enumerate(comps[position:], start=position):
         inst, ptr = c.inst, c.inst.component
         if pos > position:
-            c.emitter()(k, t)
+            c.capture(k - k_first)
             for d, di, s, si in c.before_routes:
                 d[di] = s[si]
             for d, di, s, si, f, o in c.before_routes_tf:

@@ -7,8 +7,9 @@ routes ``(destination buffer, index, source buffer, index[, factor, offset])`` s
 those applied at the start of the macro step (Jacobi, and cut edges of the derived
 Gauss-Seidel order) and those applied just before their destination steps.
 
-The plan is plain data (buffers, indices, C function pointers), so the loop in
-:mod:`verifier.master.loop` could move to compiled code without changing the API.
+The plan is plain data (buffers, indices, C function pointers): the compiled kernel
+(:mod:`verifier.master.kernel`) and the Python reference loop (:mod:`verifier.master.loop`)
+run the same plan.
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ from .fmu import FMUInstance
 
 _CT = {"Real": ctypes.c_double, "Integer": ctypes.c_int, "Boolean": ctypes.c_int}
 _NP = {"Real": np.float64, "Integer": np.int64, "Boolean": np.bool_}
+_CHUNK_NP = {"Real": np.float64, "Integer": np.int32, "Boolean": np.int32}
 TYPES = ("Real", "Integer", "Boolean")
 
 
@@ -74,8 +76,7 @@ class CompPlan:
     before_routes: list = field(default_factory=list)  #: applied just before this one steps
     start_routes_tf: list = field(default_factory=list)
     before_routes_tf: list = field(default_factory=list)
-    channel: object = None                             #: verifier.log.Channel or None
-    record: dict[str, np.ndarray] = field(default_factory=dict)
+    chunk: dict[str, np.ndarray] = field(default_factory=dict)   #: see allocate_chunk
 
     @property
     def real(self) -> TypedBuffer:
@@ -104,17 +105,14 @@ class CompPlan:
         return sum((b.n_out + b.n_in) * np.dtype(_NP[t]).itemsize
                    for t, b in self.buffers.items())
 
-    def allocate_record(self, n_rows: int) -> None:
-        for t in TYPES:
-            b = self.buffers[t]
-            self.record[t] = np.zeros((n_rows, b.n_out + b.n_in), dtype=_NP[t])
-            self._views = getattr(self, "_views", {})
-            self._views[t] = np.ctypeslib.as_array(b.vals) if (b.n_out + b.n_in) else None
-
-    def record_row(self, k: int) -> None:
-        for t, view in self._views.items():
-            if view is not None:
-                self.record[t][k] = view
+    def allocate_chunk(self, n_rows: int) -> None:
+        """Chunk arrays: ``n_rows`` communication points of ``[outputs..., inputs...]`` per
+        type, as the buffers hold them (float64, and int32 for Integers and Booleans). The
+        loop writes them; the observers read them after each chunk."""
+        self.chunk = {t: np.zeros((n_rows, self.buffers[t].n_out + self.buffers[t].n_in),
+                                  dtype=_CHUNK_NP[t]) for t in TYPES}
+        self._views = {t: np.ctypeslib.as_array(self.buffers[t].vals)
+                       if self.chunk[t].shape[1] else None for t in TYPES}
 
     def route_start(self) -> None:
         """Apply the start routes: the inputs that take their sources' outputs at t_k.
@@ -132,33 +130,18 @@ class CompPlan:
         for d, di, s, si, f, o in self.before_routes_tf:
             d[di] = s[si] * f + o
 
-    def emit(self, k: int, t: float) -> None:
-        """Log and record the values held now as the communication point k (time t)."""
-        if self.channel is not None:
-            self.channel.write(t, self.real.vals[:], self.integer.vals[:], self.boolean.vals[:])
-        if self.record:
-            self.record_row(k)
+    def capture(self, row: int) -> None:
+        """Copy the values held now into chunk row ``row``."""
+        for t, view in self._views.items():
+            if view is not None:
+                self.chunk[t][row] = view
 
-    def emitter(self):
-        """A fast equivalent of :meth:`emit` for the loop (everything bound once)."""
-        write = self.channel.write if self.channel is not None else None
-        rv, iv, bv = self.real.vals, self.integer.vals, self.boolean.vals
-        rows = [(self.record[t], self._views[t]) for t in TYPES
-                if self.record and self._views.get(t) is not None]
+    def capturer(self, k_first: int):
+        """A fast equivalent of ``capture(k - k_first)`` for the loop: ``f(k)``."""
+        pairs = [(self.chunk[t], view) for t, view in self._views.items() if view is not None]
 
-        if write is not None and rows:
-            def emit(k, t):
-                write(t, rv[:], iv[:], bv[:])
-                for rec, view in rows:
-                    rec[k] = view
-        elif write is not None:
-            def emit(k, t):
-                write(t, rv[:], iv[:], bv[:])
-        elif rows:
-            def emit(k, t):
-                for rec, view in rows:
-                    rec[k] = view
-        else:
-            def emit(k, t):
-                pass
-        return emit
+        def capture(k):
+            row = k - k_first
+            for chunk, view in pairs:
+                chunk[row] = view
+        return capture

@@ -25,7 +25,7 @@ import numpy as np
 from ..errors import InputError, ToolError
 from ..log.data import Event, Signal
 from ..log.writer import (META_PARAMETERS, META_RUN, META_SCENARIO, META_SHA256, META_SIGNALS,
-                          META_VERSIONS, Field, LogWriter)
+                          META_VERSIONS, LogWriter)
 from ..names import did_you_mean
 from ..scenario import (MAX_STEPS, Scenario, load_scenario_file, normalise_scheme,
                         scenario_parameters)
@@ -34,6 +34,7 @@ from ..system.ssp_read import read_ssp
 from .fmu import STATUS, FMUInstance, FMUStatusError, sha256
 from .graph import check_order, gauss_seidel_order, initialization_order
 from .loop import StepFailure, run_steps
+from .observers import LogObserver, Recorder
 from .plan import TYPES, CompPlan, TypedBuffer
 
 #: largest in-memory record of a run (``record=True``) [bytes]
@@ -69,6 +70,8 @@ class RunResult:
     wall_time: float = 0.0
     fmu_time: float | None = None
     parameters: dict[str, Any] = field(default_factory=dict)
+    #: CPU time [s] of the stepping loop, the observers' chunk work included (benchmarks)
+    loop_cpu: float = 0.0
 
     def __getitem__(self, name: str) -> Signal:
         try:
@@ -285,7 +288,8 @@ def simulate(scenario: Scenario | str | Path | None = None, *, ssp: str | Path |
              order: list[str] | str | None = None, parameters: dict[str, Any] | None = None,
              step: float | None = None, duration: float | None = None, vehicle=None,
              design=None, record: bool = True, profile: bool = False,
-             stop_on_fallen: bool = True, work_dir: str | Path | None = None) -> RunResult:
+             stop_on_fallen: bool = True, work_dir: str | Path | None = None,
+             kernel: str | None = None, observers=None) -> RunResult:
     """Run ``scenario`` on the system of ``ssp`` and return the signals.
 
     Parameters
@@ -319,6 +323,13 @@ def simulate(scenario: Scenario | str | Path | None = None, *, ssp: str | Path |
         Measure the wall time spent inside FMU calls (``RunResult.fmu_time``).
     stop_on_fallen : bool
         Stop when a component's Boolean output ``fallen`` becomes true (an event).
+    kernel : ``"c"`` or ``"python"``, optional
+        The stepping loop: the compiled kernel (default, :mod:`verifier.master.kernel`) or
+        the Python reference loop (:mod:`verifier.master.loop`); both make the same FMU calls
+        in the same order and give byte-identical logs. Default: the environment variable
+        ``VERIFIER_KERNEL``, else ``"c"``.
+    observers : list of :class:`verifier.master.observers.Observer`, optional
+        Further observers of the run (after the log writer and the recorder).
     """
     t_wall = time.perf_counter()
     scenario_given = scenario is not None
@@ -387,14 +398,18 @@ def simulate(scenario: Scenario | str | Path | None = None, *, ssp: str | Path |
                     "streams to disk), or a shorter run or longer step", field="duration")
         for inst in insts.values():
             inst.load()
-        if record:
-            for p in plans:
-                p.allocate_record(n + 1)
-
-        writer = LogWriter(log) if log is not None else None
+        kernel = _kernel_choice(kernel)
+        if kernel == "c":
+            from .kernel import load
+            load()   # built (once per machine) before the log is opened
+        recorder = Recorder() if record else None
+        attached = ([recorder] if recorder else []) + list(observers or ())
+        if log is not None:
+            attached.insert(0, LogObserver(LogWriter(log)))
         run = _Run(scenario, system, ssp_path, insts, plans, comp_order, cut, chosen, h,
-                   scenario.start, n, values, init_order, connections, writer, stop_flag,
-                   profile)
+                   scenario.start, n, values, init_order, connections, attached, stop_flag,
+                   profile, kernel=kernel, log_path=Path(log) if log is not None else None,
+                   recorder=recorder)
         run.explicit = [*scenario.parameters, *(k for k in (parameters or {})
                                                 if k not in scenario.parameters)]
         result = run.execute()
@@ -404,6 +419,25 @@ def simulate(scenario: Scenario | str | Path | None = None, *, ssp: str | Path |
         for inst in insts.values():
             inst.free()
         shutil.rmtree(tmp, ignore_errors=True)
+
+
+#: communication points per chunk handed to the observers
+CHUNK_STEPS = 1024
+KERNELS = ("c", "python")
+KERNEL_ENV = "VERIFIER_KERNEL"
+
+
+def _kernel_choice(kernel: str | None) -> str:
+    import os
+
+    field = "kernel"
+    if kernel is None:
+        kernel = os.environ.get(KERNEL_ENV, "").strip() or "c"
+        field = KERNEL_ENV
+    if kernel not in KERNELS:
+        raise InputError(f"unknown kernel {kernel!r}; expected {' or '.join(KERNELS)}"
+                         f"{did_you_mean(kernel, KERNELS)}", field=field)
+    return kernel
 
 
 def _resolve_scenario(scenario) -> Scenario:
@@ -616,18 +650,21 @@ def _stop_flag(plans):
         b = p.boolean
         for i, v in enumerate(b.outputs):
             if v.name == "fallen":
-                return b.out, i, p.name
+                return b.out, i, p.name, v.name
     return None
 
 
 class _Run:
     def __init__(self, scenario, system, ssp_path, insts, plans, order, cut, scheme, h, t0, n,
-                 values, init_order, connections, writer, stop_flag, profile):
+                 values, init_order, connections, observers, stop_flag, profile,
+                 kernel="c", log_path=None, recorder=None):
         self.scenario, self.system, self.ssp_path = scenario, system, ssp_path
         self.insts, self.plans, self.order, self.cut = insts, plans, order, cut
         self.scheme, self.h, self.t0, self.n = scheme, h, t0, n
         self.values, self.init_order, self.connections = values, init_order, connections
-        self.writer, self.stop_flag, self.profile = writer, stop_flag, profile
+        self.observers, self.stop_flag, self.profile = list(observers), stop_flag, profile
+        self.kernel, self.log_path, self.recorder = kernel, log_path, recorder
+        self.chunk_steps = CHUNK_STEPS
         self.events: list[Event] = []
         self.explicit: list[str] = []   #: parameters set by this run's scenario/overrides
         self.warnings_seen = 0
@@ -636,9 +673,10 @@ class _Run:
 
     # -- events ----------------------------------------------------------------------------
     def event(self, t: float, kind: str, component: str = "", message: str = "") -> None:
-        self.events.append(Event(t, kind, component, message))
-        if self.writer is not None:
-            self.writer.event(t, kind, component, message)
+        ev = Event(t, kind, component, message)
+        self.events.append(ev)
+        for obs in self.observers:
+            obs.event(self, ev)
 
     def on_warning(self, component: str, function: str, t: float) -> None:
         self.warnings_seen += 1
@@ -648,10 +686,7 @@ class _Run:
                        + (f": {msg}" if msg else ""))
 
     # -- metadata --------------------------------------------------------------------------
-    def write_metadata(self) -> None:
-        w = self.writer
-        if w is None:
-            return
+    def write_metadata(self, w) -> None:
         sc = self.scenario
         w.metadata(META_RUN, {
             "status": "started", "scheme": self.scheme, "order": ",".join(self.order),
@@ -675,14 +710,6 @@ class _Run:
                                      for v, val in sorted(vs.items())})
         w.metadata(META_SIGNALS, {f"{p.name}.{v.name}": (v.unit or "")
                                   for p in self.plans for v, _ in p.fields()})
-
-    def open_channels(self) -> None:
-        if self.writer is None:
-            return
-        for p in self.plans:
-            fields = [Field(v.name, v.type, v.unit or "", v.description or "", causality)
-                      for v, causality in p.fields()]
-            p.channel = self.writer.channel(p.name, fields)
 
     # -- FMI calls outside the loop --------------------------------------------------------
     def _call(self, inst: FMUInstance, what: str, status: int) -> None:
@@ -781,16 +808,37 @@ class _Run:
                 setattr(inst, name, timed(getattr(inst, name)))
 
     # -- the run ---------------------------------------------------------------------------
+    def stepper(self):
+        """``run(k_first, k_end)`` of the selected kernel (see :func:`simulate`)."""
+        flag = self.stop_flag[:2] if self.stop_flag is not None else None
+        if self.kernel == "python":
+            if self.profile:
+                self._install_profiler()
+
+            def run(k_first, k_end):
+                return run_steps(self.plans, k_first, k_end, self.t0, self.h, self.on_warning,
+                                 flag)
+            return run
+        from .kernel import CKernel
+        ck = CKernel(self.plans, self.t0, self.h, self.on_warning, flag, self.profile)
+        self._ckernel = ck
+        return ck.run
+
+    def deliver(self, k0: int, rows: int) -> None:
+        for obs in self.observers:
+            obs.chunk(self, k0, rows)
+
     def execute(self) -> RunResult:
         status, message, k_reached = "completed", "", 0
         failed: dict[str, int] = {}
         end: dict[str, Any] = {}
         rejected = False
+        chunk = min(self.chunk_steps, self.n)
+        for p in self.plans:
+            p.allocate_chunk(chunk + 1)
         try:
-            self.write_metadata()
-            self.open_channels()
-            if self.profile:
-                self._install_profiler()
+            for obs in self.observers:
+                obs.started(self)
             try:
                 self.initialise()
             except FMUStatusError as exc:
@@ -800,43 +848,53 @@ class _Run:
                 failed[exc.component] = exc.status
                 rejected = True
                 raise self.rejected_input(exc) from None
-            k_reached = 0
+            k0 = k_reached = 0
+            self._cpu0 = time.process_time()
             if self.stop_flag is not None and self.stop_flag[0][self.stop_flag[1]]:
                 status = "fallen"
             else:
-                flag = self.stop_flag[:2] if self.stop_flag is not None else None
-                try:
-                    k_reached = run_steps(self.plans, 0, self.n, self.t0, self.h,
-                                          self.on_warning, flag)
-                except StepFailure as exc:
+                run = self.stepper()
+                while True:
+                    k_end = min(k0 + chunk, self.n)
                     try:
-                        ended = self.terminated(exc)
-                    except StepFailure as later:   # a component failed finishing the step
-                        ended, exc = None, later
-                    if ended is not None:
-                        return self._finish("terminated", ended[1], ended[0], failed, end)
-                    failed[exc.component] = exc.status
-                    t = self.t0 + exc.k * self.h
-                    msg = self.insts[exc.component].last_message().lstrip(": ")
-                    status = STATUS[exc.status].lower()
-                    message = (f"{exc.component}: {exc.function} at t = {t:.9g} s returned "
-                               f"fmi2{STATUS[exc.status]}" + (f": {msg}" if msg else ""))
-                    self.event(t, status, exc.component, message)
-                    # every component not yet logged at point k is logged as it stands
-                    # (the start routes of step k are applied already)
-                    for p in self.plans[exc.position + (1 if exc.emitted else 0):]:
-                        p.emit(exc.k, t)
-                    return self._finish(status, message, exc.k, failed, end)
-                if k_reached < self.n:
-                    status = "fallen"
+                        k_reached = run(k0, k_end)
+                    except StepFailure as exc:
+                        try:
+                            ended = self.terminated(exc, k0)
+                        except StepFailure as later:   # failed finishing the step
+                            ended, exc = None, later
+                        if ended is not None:
+                            return self._finish("terminated", ended[1], ended[0], failed, end)
+                        failed[exc.component] = exc.status
+                        t = self.t0 + exc.k * self.h
+                        msg = self.insts[exc.component].last_message().lstrip(": ")
+                        status = STATUS[exc.status].lower()
+                        message = (f"{exc.component}: {exc.function} at t = {t:.9g} s "
+                                   f"returned fmi2{STATUS[exc.status]}"
+                                   + (f": {msg}" if msg else ""))
+                        # every component not yet logged at point k is logged as it stands
+                        # (the start routes of step k are applied already)
+                        for p in self.plans[exc.position + (1 if exc.emitted else 0):]:
+                            p.capture(exc.k - k0)
+                        self.deliver(k0, exc.k - k0 + 1)
+                        self.event(t, status, exc.component, message)
+                        return self._finish(status, message, exc.k, failed, end)
+                    if k_reached < k_end:
+                        status = "fallen"
+                    if k_reached < k_end or k_reached == self.n:
+                        break
+                    self.deliver(k0, k_end - k0)
+                    k0 = k_end
+            # the last communication point: its start routes, then every component as it is
             t = self.t0 + k_reached * self.h
             for p in self.plans:
                 p.route_start()
             for p in self.plans:
-                p.emit(k_reached, t)
+                p.capture(k_reached - k0)
+            self.deliver(k0, k_reached - k0 + 1)
             if status == "fallen":
-                message = (f"{self.stop_flag[2]}.fallen became true at t = {t:.9g} s: the "
-                           "chassis touched the ground")
+                message = (f"{self.stop_flag[2]}.{self.stop_flag[3]} became true at "
+                           f"t = {t:.9g} s: the chassis touched the ground")
                 self.event(t, "fallen", self.stop_flag[2], message)
             return self._finish(status, message, k_reached, failed, end)
         except BaseException as exc:
@@ -844,16 +902,15 @@ class _Run:
             raise
         finally:
             self._teardown(failed)
-            if self.writer is not None:
-                if rejected:
-                    self.writer.discard()
-                else:
-                    self.writer.close(end or {"status": "error", "message": "unknown"})
+            for obs in self.observers:
+                obs.ended(self, end or {"status": "error", "message": "unknown"},
+                          discard=rejected)
 
-    def terminated(self, exc: StepFailure) -> tuple[int, str] | None:
+    def terminated(self, exc: StepFailure, k0: int) -> tuple[int, str] | None:
         """(communication point, message) when ``exc`` is an FMU ending the simulation
         (fmi2Discard from fmi2DoStep and fmi2Terminated true): the run ends cleanly there,
-        every component logged up to that point. None for a real failure."""
+        every component logged up to that point (the chunk from point ``k0`` is handed to
+        the observers). None for a real failure."""
         from .loop import complete_step
 
         inst = self.insts[exc.component]
@@ -866,15 +923,16 @@ class _Run:
         # the step is complete when the FMU says it reached t_k+1 (or does not say)
         full = reached is None or reached >= t_k + self.h * (1 - 1e-6)
         if full:
-            complete_step(self.plans, k, exc.position, self.t0, self.h, self.on_warning)
+            complete_step(self.plans, k, exc.position, self.t0, self.h, self.on_warning, k0)
             k += 1
             for p in self.plans:
                 p.route_start()
             for p in self.plans:
-                p.emit(k, self.t0 + k * self.h)
+                p.capture(k - k0)
         else:
             for p in self.plans[exc.position + 1:]:
-                p.emit(k, t_k)
+                p.capture(k - k0)
+        self.deliver(k0, k - k0 + 1)
         t = self.t0 + k * self.h
         msg = inst.last_message().lstrip(": ")
         message = f"terminated by {exc.component} at t = {t:.9g} s" + (f": {msg}" if msg else "")
@@ -897,28 +955,19 @@ class _Run:
         return InputError(text, field=mine[0] if len(mine) == 1 else None)
 
     def _finish(self, status, message, k_last, failed, end) -> RunResult:
+        loop_cpu = time.process_time() - getattr(self, "_cpu0", time.process_time())
+        if getattr(self, "_ckernel", None) is not None and self.profile:
+            self.fmu_time = self._ckernel.fmu_time.value
         t_end = self.t0 + max(k_last, 0) * self.h
         end.update({"status": status, "message": message, "end_time_s": repr(t_end),
                     "steps_done": str(max(k_last, 0)),
                     "failed_components": ",".join(sorted(failed))})
-        n_rows = k_last + 1
-        signals: dict[str, Signal] = {}
-        t_axis = self.t0 + np.arange(max(n_rows, 0)) * self.h
-        for p in self.plans:
-            if not p.record:
-                continue
-            col = {t: 0 for t in TYPES}
-            for v, causality in p.fields():
-                arr = p.record[v.type][:max(n_rows, 0), col[v.type]]
-                col[v.type] += 1
-                signals[f"{p.name}.{v.name}"] = Signal(
-                    t=t_axis, values=arr.copy(), unit=v.unit or "",
-                    description=v.description or "", type=v.type)
+        signals = self.recorder.signals(self, k_last + 1) if self.recorder else {}
         return RunResult(signals=signals, status=status, events=list(self.events),
                          scheme=self.scheme, order=list(self.order), step=self.h, start=self.t0,
                          end_time=t_end, steps=max(k_last, 0), message=message,
-                         log=self.writer.path if self.writer else None, ssp=self.ssp_path,
-                         fmu_time=self.fmu_time if self.profile else None,
+                         log=self.log_path, ssp=self.ssp_path,
+                         fmu_time=self.fmu_time if self.profile else None, loop_cpu=loop_cpu,
                          parameters={f"{c}.{v}": val for c, vs in self.values.items()
                                      for v, val in vs.items()})
 

@@ -1,0 +1,69 @@
+"""Logs written before the protobuf encoding stay readable.
+
+``tests/data/old_log_json.mcap`` was written by the JSON-encoding writer of the previous
+version (JSON messages with a JSON Schema per channel) for
+``tests/data/old_log_scenario.yaml``. Its messages are decoded here independently (the
+``mcap`` reader and ``json``), and the same scenario run today must give the same values bit
+for bit: the dynamics did not change, only the encoding.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+from mcap.reader import make_reader
+
+from verifier.log import read_log
+from verifier.master import simulate
+
+DATA = Path(__file__).parent / "data"
+OLD = DATA / "old_log_json.mcap"
+
+
+def test_old_json_log_reads_as_its_messages():
+    with open(OLD, "rb") as f:
+        reader = make_reader(f, validate_crcs=True)
+        summary = reader.get_summary()
+        assert {c.message_encoding for c in summary.channels.values()} == {"json"}
+        msgs = {}
+        for _, channel, message in reader.iter_messages():
+            msgs.setdefault(channel.topic, []).append(json.loads(message.data))
+    d = read_log(OLD)
+    assert d.status == "completed" and not d.truncated
+    plant = msgs["/plant"]
+    assert len(plant) == 201
+    for key in ("theta", "x_t", "fallen"):
+        got = d[f"plant.{key}"].values
+        np.testing.assert_array_equal(got, [m[key] for m in plant])
+    np.testing.assert_array_equal(d["plant.theta"].t, [m["t"] for m in plant])
+    assert d["plant.theta"].unit == "rad"
+    assert d["sensors.gyro_raw"].values.dtype == np.int64
+
+
+def test_old_and_new_logs_of_one_scenario_hold_the_same_values(tmp_path):
+    old = read_log(OLD)
+    new_path = tmp_path / "new.mcap"
+    simulate(DATA / "old_log_scenario.yaml", log=new_path, record=False)
+    new = read_log(new_path)
+    assert set(new.signals) == set(old.signals)
+    for name, sig in old.signals.items():
+        assert new[name].values.tobytes() == sig.values.tobytes(), name
+        assert new[name].t.tobytes() == sig.t.tobytes()
+        assert new[name].unit == sig.unit and new[name].description == sig.description
+    assert new.metadata["parameters"] == old.metadata["parameters"]
+    assert new.metadata["scenario"]["parsed"] == old.metadata["scenario"]["parsed"]
+
+
+def test_verify_log_accepts_an_old_log(tmp_path):
+    req = tmp_path / "upright.yaml"
+    scenario = (DATA / "old_log_scenario.yaml").read_text()
+    req.write_text("id: upright\ntitle: upright\nsource: test\n" + scenario[scenario.index(
+        "scenario:"):] + "requirements:\n  - id: upright\n    text: does not fall\n"
+        "    source: test\n    always: {signal: plant.theta, abs: true, below: 30 deg}\n")
+    cp = subprocess.run([sys.executable, "-m", "verifier.cli", str(req), "--log", str(OLD),
+                         "--out", str(tmp_path / "out")], capture_output=True, text=True)
+    assert cp.returncode == 0, cp.stdout + cp.stderr

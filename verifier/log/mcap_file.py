@@ -1,0 +1,190 @@
+"""An MCAP file written chunk by chunk from prebuilt message records.
+
+The ``mcap`` package's :class:`mcap.writer.Writer` frames each message in Python (one
+``add_message`` call, index bookkeeping and a ``struct`` pack per message), which costs more
+than the whole simulation step. The run log's messages have one fixed byte layout per channel
+(:mod:`verifier.log.protobuf`), so a chunk's Message records are built at once in a NumPy
+array, and this module only adds what MCAP puts around them: the Chunk record (zstd, CRC of
+the uncompressed records), one MessageIndex per channel and chunk, and at the end the
+summary (schemas, channels, statistics, chunk and metadata indexes, summary offsets) and the
+footer with its CRC. Every record except the message records is serialised by the ``mcap``
+package's record classes; the file is checked against the ``mcap`` reader with CRC
+validation in ``tests/test_log_mcap.py``.
+"""
+
+from __future__ import annotations
+
+import struct
+import zlib
+
+import numpy as np
+from mcap.data_stream import RecordBuilder
+from mcap.opcode import Opcode
+from mcap.records import (Channel, Chunk, ChunkIndex, DataEnd, Footer, Header, Metadata,
+                          MetadataIndex, Schema, Statistics, SummaryOffset)
+
+MAGIC = b"\x89MCAP0\r\n"
+#: Message record header: opcode u8, record length u64, channel id u16, sequence u32,
+#: log_time u64, publish_time u64 (little endian, no padding)
+MESSAGE_HEADER = np.dtype([("op", "u1"), ("length", "<u8"), ("channel", "<u2"),
+                           ("sequence", "<u4"), ("log_time", "<u8"), ("publish_time", "<u8")])
+_MSG_HEAD = struct.Struct("<BQHIQQ")
+
+
+def message_record(channel: int, sequence: int, log_time: int, data: bytes) -> bytes:
+    """One Message record (for the few messages not built in bulk, such as events)."""
+    return _MSG_HEAD.pack(Opcode.MESSAGE, 22 + len(data), channel, sequence, log_time,
+                          log_time) + data
+
+
+class McapFile:
+    """Writes an MCAP file to the binary ``stream``: :meth:`start`, then schemas, channels,
+    metadata and chunks in any order (a channel before its messages), then :meth:`finish`."""
+
+    def __init__(self, stream, compression: str = "zstd", level: int = 1):
+        if compression not in ("zstd", ""):
+            raise ValueError(f"unsupported chunk compression {compression!r}")
+        self._stream = stream
+        self._compression = compression
+        self._zstd = None
+        if compression == "zstd":
+            import zstandard
+            self._zstd = zstandard.ZstdCompressor(level=level)
+        self._pos = 0
+        self._schemas: list[Schema] = []
+        self._channels: list[Channel] = []
+        self._chunk_indexes: list[ChunkIndex] = []
+        self._metadata_indexes: list[MetadataIndex] = []
+        self._stats = Statistics(message_count=0, schema_count=0, channel_count=0,
+                                 attachment_count=0, metadata_count=0, chunk_count=0,
+                                 message_start_time=0, message_end_time=0,
+                                 channel_message_counts={})
+
+    @property
+    def position(self) -> int:
+        return self._pos
+
+    def _out(self, data) -> None:
+        self._stream.write(data)
+        self._pos += len(data)
+
+    def _record(self, record) -> bytes:
+        b = RecordBuilder()
+        record.write(b)
+        return b.end()
+
+    def start(self, profile: str, library: str) -> None:
+        self._out(MAGIC)
+        self._out(self._record(Header(profile=profile, library=library)))
+
+    def schema(self, name: str, encoding: str, data: bytes) -> int:
+        s = Schema(id=len(self._schemas) + 1, name=name, encoding=encoding, data=data)
+        self._schemas.append(s)
+        self._out(self._record(s))
+        return s.id
+
+    def channel(self, topic: str, message_encoding: str, schema_id: int,
+                metadata: dict[str, str]) -> int:
+        c = Channel(id=len(self._channels) + 1, topic=topic,
+                    message_encoding=message_encoding, schema_id=schema_id,
+                    metadata=dict(metadata))
+        self._channels.append(c)
+        self._stats.channel_message_counts[c.id] = 0
+        self._out(self._record(c))
+        return c.id
+
+    def metadata(self, name: str, data: dict[str, str]) -> None:
+        offset = self._pos
+        rec = self._record(Metadata(name=name, metadata=data))
+        self._out(rec)
+        self._metadata_indexes.append(MetadataIndex(offset=offset, length=len(rec), name=name))
+        self._stats.metadata_count += 1
+
+    def chunk(self, records, indexes: dict[int, tuple[np.ndarray, np.ndarray]]) -> None:
+        """Write one chunk holding the Message ``records`` (bytes-like). ``indexes``: channel
+        id -> (log times, offsets of the records inside ``records``), both uint64 arrays in
+        record order; every message of the chunk must be in them."""
+        if not indexes:
+            return
+        raw = memoryview(records).cast("B")
+        count = sum(len(t) for t, _ in indexes.values())
+        if count == 0:
+            return
+        start = min(int(t.min()) for t, _ in indexes.values() if len(t))
+        end = max(int(t.max()) for t, _ in indexes.values() if len(t))
+        data = self._zstd.compress(raw) if self._zstd is not None else bytes(raw)
+        chunk = Chunk(message_start_time=start, message_end_time=end,
+                      uncompressed_size=len(raw), uncompressed_crc=zlib.crc32(raw),
+                      compression=self._compression, data=data)
+        chunk_offset = self._pos
+        rec = self._record(chunk)
+        self._out(rec)
+        index_offset = self._pos
+        offsets: dict[int, int] = {}
+        parts = []
+        pos = 0
+        for cid in sorted(indexes):
+            times, offs = indexes[cid]
+            if not len(times):
+                continue
+            pairs = np.empty((len(times), 2), dtype="<u8")
+            pairs[:, 0] = times
+            pairs[:, 1] = offs
+            body = pairs.tobytes()
+            head = struct.pack("<BQHI", Opcode.MESSAGE_INDEX, 2 + 4 + len(body), cid, len(body))
+            offsets[cid] = index_offset + pos
+            parts.append(head)
+            parts.append(body)
+            pos += len(head) + len(body)
+            self._stats.channel_message_counts[cid] += len(times)
+        self._out(b"".join(parts))
+        self._chunk_indexes.append(ChunkIndex(
+            message_start_time=start, message_end_time=end, chunk_start_offset=chunk_offset,
+            chunk_length=len(rec), message_index_offsets=offsets, message_index_length=pos,
+            compression=self._compression, compressed_size=len(data),
+            uncompressed_size=len(raw)))
+        st = self._stats
+        if st.message_count == 0:
+            st.message_start_time, st.message_end_time = start, end
+        else:
+            st.message_start_time = min(st.message_start_time, start)
+            st.message_end_time = max(st.message_end_time, end)
+        st.message_count += count
+        st.chunk_count += 1
+
+    def finish(self) -> None:
+        # no data-section CRC (0 = not computed, as the mcap writer's default): it would
+        # cover the wallclock record, so reruns would differ outside it; chunks and the
+        # summary carry their own CRCs
+        self._out(self._record(DataEnd(data_section_crc=0)))
+        summary_start = self._pos
+        body = bytearray()
+        offsets: list[SummaryOffset] = []
+
+        def group(opcode, records):
+            if not records:
+                return
+            start = summary_start + len(body)
+            for r in records:
+                body.extend(self._record(r))
+            offsets.append(SummaryOffset(group_opcode=opcode, group_start=start,
+                                         group_length=summary_start + len(body) - start))
+
+        self._stats.schema_count = len(self._schemas)
+        self._stats.channel_count = len(self._channels)
+        group(Opcode.SCHEMA, self._schemas)
+        group(Opcode.CHANNEL, self._channels)
+        group(Opcode.STATISTICS, [self._stats])
+        group(Opcode.CHUNK_INDEX, self._chunk_indexes)
+        group(Opcode.METADATA_INDEX, self._metadata_indexes)
+        offset_start = summary_start + len(body)
+        for o in offsets:
+            body.extend(self._record(o))
+        crc = zlib.crc32(bytes(body))
+        crc = zlib.crc32(struct.pack("<BQQQ", Opcode.FOOTER, 20, summary_start, offset_start),
+                         crc)
+        self._stream.write(bytes(body))
+        self._stream.write(self._record(Footer(summary_start=summary_start,
+                                               summary_offset_start=offset_start,
+                                               summary_crc=crc)))
+        self._stream.write(MAGIC)

@@ -1,0 +1,113 @@
+"""Observers of a run: they watch, the algorithm steps (libcosim's observer interface).
+
+The master calls, in this order:
+
+* :meth:`Observer.started` before the FMUs are initialised (the plan, the parameter values
+  and the run settings are known);
+* :meth:`Observer.event` for each event (warnings, failures, the stop);
+* :meth:`Observer.chunk` after each chunk of communication points: rows ``0 .. rows-1`` of
+  every component's chunk arrays (``plan.chunk[type]``, ``[outputs..., inputs...]``) hold
+  the points ``k0 .. k0+rows-1``, at ``t_k = t0 + k h``;
+* :meth:`Observer.ended` once, with the ``end`` record (status, message, end time), or with
+  ``discard=True`` when the run was refused before its first step (bad input: no output
+  should be left behind).
+
+An observer only reads: it must not change the buffers or the chunk arrays. A campaign that
+only evaluates requirements attaches its own observer (``simulate(..., observers=[...],
+record=False)``) and pays for nothing else.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .plan import TYPES
+
+
+class Observer:
+    """Base class: every hook does nothing."""
+
+    def started(self, run) -> None:
+        pass
+
+    def event(self, run, event) -> None:
+        pass
+
+    def chunk(self, run, k0: int, rows: int) -> None:
+        pass
+
+    def ended(self, run, end: dict, discard: bool = False) -> None:
+        pass
+
+
+class Recorder(Observer):
+    """Keeps every communication point in memory (``RunResult.signals``): arrays
+    preallocated for the whole run."""
+
+    def __init__(self):
+        self.record: dict[str, dict[str, np.ndarray]] = {}
+
+    @staticmethod
+    def row_bytes(plan) -> int:
+        return plan.row_bytes()
+
+    def started(self, run) -> None:
+        from .plan import _NP
+        for p in run.plans:
+            self.record[p.name] = {t: np.zeros((run.n + 1, p.chunk[t].shape[1]), dtype=_NP[t])
+                                   for t in TYPES}
+
+    def chunk(self, run, k0: int, rows: int) -> None:
+        for p in run.plans:
+            rec = self.record[p.name]
+            for t in TYPES:
+                if p.chunk[t].shape[1]:
+                    rec[t][k0:k0 + rows] = p.chunk[t][:rows]
+
+    def signals(self, run, n_rows: int) -> dict:
+        from ..log.data import Signal
+
+        out = {}
+        t_axis = run.t0 + np.arange(max(n_rows, 0)) * run.h
+        for p in run.plans:
+            col = {t: 0 for t in TYPES}
+            rec = self.record[p.name]
+            for v, causality in p.fields():
+                arr = rec[v.type][:max(n_rows, 0), col[v.type]]
+                col[v.type] += 1
+                out[f"{p.name}.{v.name}"] = Signal(
+                    t=t_axis, values=arr.copy(), unit=v.unit or "",
+                    description=v.description or "", type=v.type)
+        return out
+
+
+class LogObserver(Observer):
+    """Streams the run into an MCAP log (:class:`verifier.log.writer.LogWriter`)."""
+
+    def __init__(self, writer):
+        self.writer = writer
+        self.channels = {}
+
+    def started(self, run) -> None:
+        from ..log.writer import Field
+
+        run.write_metadata(self.writer)
+        for p in run.plans:
+            fields = [Field(v.name, v.type, v.unit or "", v.description or "", causality)
+                      for v, causality in p.fields()]
+            self.channels[p.name] = self.writer.channel(p.name, fields)
+
+    def event(self, run, event) -> None:
+        self.writer.event(event.time, event.kind, event.component, event.message)
+
+    def chunk(self, run, k0: int, rows: int) -> None:
+        channels = [(self.channels[p.name], p.chunk) for p in run.plans]
+        self.writer.write_chunk(run.t0, run.h, k0, rows,
+                                [(ch, chunk["Real"], chunk["Integer"], chunk["Boolean"])
+                                 for ch, chunk in channels])
+
+    def ended(self, run, end: dict, discard: bool = False) -> None:
+        if discard:
+            self.writer.discard()
+        else:
+            self.writer.close(end)
