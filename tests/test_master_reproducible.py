@@ -57,9 +57,13 @@ def test_two_processes_write_identical_logs(tmp_path):
         assert str(path).encode() not in outside
     if not (FMUS_DIR / "build" / SSP_NAME).is_file():
         # the default system came from the cache: one folder, nothing half-built left
+        # (and the compiled stepping kernel: one folder holding only the library)
         entries = sorted(p.name for p in (cache / "balance-verifier").iterdir())
-        assert len(entries) == 1 and entries[0].startswith("fmus-"), entries
+        assert len(entries) == 2 and entries[0].startswith("fmus-"), entries
+        assert entries[1].startswith("kernel-"), entries
         assert (cache / "balance-verifier" / entries[0] / SSP_NAME).is_file()
+        kernel = [p.name for p in (cache / "balance-verifier" / entries[1]).iterdir()]
+        assert kernel == ["vkernel.so"], kernel
 
 
 def test_cache_build_is_atomic_when_another_process_wins(tmp_path, monkeypatch):
