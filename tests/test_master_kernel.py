@@ -92,3 +92,14 @@ def test_breadcrumb_is_idle_between_calls():
     # the two ints sit in the library's data: a crash handler reads them by address
     arr = (ctypes.c_int * 2).in_dll(ckernel.load(), "vk_where")
     assert ctypes.addressof(arr) != 0
+
+
+def test_fmu_ending_the_simulation_identical(tmp_path):
+    # fmi2Discard with fmi2Terminated (tests/fmus/stair.c): the same clean end in both
+    from c_fmus import build_c_fmu, single_ssp
+    fmu = build_c_fmu("stair", tmp_path)
+    ssp = single_ssp(fmu, "stair", tmp_path / "Stair.ssp")
+    runs = _both(tmp_path, "stair", ssp=ssp, duration=10.0, step=1e-3)
+    rp, rc = runs["python"][0], runs["c"][0]
+    assert rp.status == rc.status == "terminated" and rp.message == rc.message
+    assert runs["python"][1] == runs["c"][1]
