@@ -15,6 +15,10 @@
 id: sensor_ranges_actuator_limited
 title: Gyroscope range under the 10 N / 0.5 s push of Fig 8, with the real actuator limits
 source: paper §IV-B, Fig 8
+expect: fail
+reason: >-
+  Known deviation from the paper (docs/design-notes.md, "Fig 8"): with the real actuator the
+  10 N / 0.5 s push is a 0.6 N m moment against 0.167 N m of wheel torque and the vehicle falls.
 scenario:
   duration: 10 s
   step: 1 ms

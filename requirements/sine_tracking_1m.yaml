@@ -6,6 +6,10 @@
 id: sine_tracking_1m
 title: Sinusoidal position setpoint, 1 m amplitude, 15 s period
 source: paper §VI-C, Fig 15
+expect: fail
+reason: >-
+  Known deviation from the paper (docs/design-notes.md, "1 m sine"): on this plant the wheel
+  torque saturates at 0.167 N m from about 1.8 s and the vehicle falls.
 description: >-
   The requirements of §II applied to the 1 m amplitude sine of Fig 15: follow the setpoint
   with an amplitude of one metre and a period of 15 s, remaining stable along the entire path;

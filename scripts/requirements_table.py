@@ -40,6 +40,14 @@ def _cell(text) -> str:
     return str(text).replace("|", "\\|").replace("\n", " ")
 
 
+_CELL = {"pass": "pass", "fail": "**FAIL**", "xfail": "FAIL (expected)",
+         "xpass": "**UNEXPECTED PASS**"}
+
+
+def _verdict(r: dict) -> str:
+    return _CELL[r.get("verdict") or ("pass" if r["passed"] else "fail")]
+
+
 def table(results: list[dict]) -> str:
     lines = ["| file | requirement | source | verdict | margin | worst at |",
              "|---|---|---|---|---|---|"]
@@ -48,7 +56,7 @@ def table(results: list[dict]) -> str:
         for r in res["requirements"]:
             at = "—" if r["worst_time"] is None else f"{r['worst_time']:.2f} s"
             lines.append(f"| {name} | `{r['id']}`: {_cell(r['text'])} | {_cell(r['source'])} | "
-                         f"{'pass' if r['passed'] else '**FAIL**'} | {_margin(r)} | {at} |")
+                         f"{_verdict(r)} | {_margin(r)} | {at} |")
         sw = res.get("sweep")
         if sw:
             n = len(sw["points"])
@@ -71,7 +79,7 @@ def table(results: list[dict]) -> str:
                 found = f"≥ {found} (end of range)"
             lines.append(f"| {name} | search: largest {s['parameter']} passing (required ≥ "
                          f"{s['minimum']:g} {s['unit']}) | {_cell(s.get('source') or res['source'])} "
-                         f"| {'pass' if s['passed'] else '**FAIL**'} | {found} | — |")
+                         f"| {_verdict(s)} | {found} | — |")
     return "\n".join(lines)
 
 

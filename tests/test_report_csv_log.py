@@ -78,7 +78,9 @@ def test_csv_missing_column_names_the_column(tmp_path, capsys):
     assert "no column 'x_mm'" in err and "did you mean 'x_cm'" in err
 
 
-def test_reports_are_deterministic(tmp_path):
+def test_reports_are_deterministic(tmp_path, monkeypatch):
+    # the reports' date, host and wall times are fixed by SOURCE_DATE_EPOCH
+    monkeypatch.setenv("SOURCE_DATE_EPOCH", "1700000000")
     req = tmp_path / "csv.yaml"
     req.write_text(REQ, encoding="utf-8")
     write_csv(tmp_path / "run.csv", 10.5)

@@ -1,5 +1,6 @@
 """Two identical verifications into the same --out, each in its own process, give
-byte-identical results.json, report.md, junit.xml and index.html.
+byte-identical results.json, report.md, junit.xml and index.html (with SOURCE_DATE_EPOCH
+set, which fixes the reports' date, host and wall times).
 
 The logs themselves differ (their wall-clock record); the reports identify them by the
 SHA-256 of the log without that record, checked here against the record's offset and length
@@ -8,6 +9,7 @@ as the ``mcap`` library reads them from the file's metadata index.
 
 import hashlib
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -37,8 +39,10 @@ REPORTS = ("results.json", "report.md", "junit.xml", "index.html")
 
 def _verify(req: Path, out: Path, cwd: Path) -> None:
     code = "import sys; from verifier.cli import main; sys.exit(main(sys.argv[1:]))"
+    # the reports' date, host and wall times are fixed by SOURCE_DATE_EPOCH
+    env = {**os.environ, "SOURCE_DATE_EPOCH": "1700000000"}
     proc = subprocess.run([sys.executable, "-c", code, str(req), "--out", str(out),
-                           "--jobs", "1"], cwd=cwd, capture_output=True, text=True)
+                           "--jobs", "1"], cwd=cwd, capture_output=True, text=True, env=env)
     assert proc.returncode == 0, proc.stdout + proc.stderr
 
 

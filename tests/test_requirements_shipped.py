@@ -2,9 +2,13 @@
 and writes the four reports (paper §II: ±10 cm with a time tolerance of 1 s)."""
 
 import json
+import socket
+import time
+from datetime import datetime, timezone
 from pathlib import Path
 
-from junitparser import JUnitXml
+import pytest
+from junitparser import JUnitXml, xunit2
 
 from verifier.cli import main
 
@@ -30,3 +34,39 @@ def test_sine_tracking_passes_with_reports(tmp_path, capsys):
     xml = JUnitXml.fromfile(str(out / "junit.xml"))
     cases = [c for suite in xml for c in suite]
     assert len(cases) == 3 and all(c.is_passed for c in cases)
+
+
+def test_junit_carries_what_ci_systems_read(tmp_path, capsys):
+    """Read back with junitparser's xunit2 model (the Jenkins / Maven Surefire schema, which
+    has test case properties): suite timestamp and hostname, the wall time of the run on
+    each case, and properties with id, source, margin, unit, worst time and log."""
+    out = tmp_path / "sine_tracking"
+    before = datetime.now(timezone.utc).replace(microsecond=0, tzinfo=None)
+    t0 = time.perf_counter()
+    assert main([str(ROOT / "requirements" / "sine_tracking.yaml"), "--out", str(out)]) == 0
+    elapsed = time.perf_counter() - t0
+    after = datetime.now(timezone.utc).replace(tzinfo=None)
+    res = json.loads((out / "results.json").read_text())
+    xml = xunit2.JUnitXml.fromfile(str(out / "junit.xml"))
+    [suite] = list(xml)
+    assert before <= datetime.fromisoformat(suite.timestamp) <= after
+    assert suite.hostname == socket.gethostname()
+    cases = {c.name: c for c in suite}
+    # the statistics junitparser recomputes from the cases are the ones written
+    written = (suite.tests, suite.failures, suite.errors, suite.skipped, suite.time)
+    suite.update_statistics()
+    assert written[:4] == (suite.tests, suite.failures, suite.errors, suite.skipped) == (3, 0, 0, 0)
+    # the suite's time is its one run's, which the three cases share
+    assert 0.05 < written[4] < elapsed
+    for r in res["requirements"]:
+        case = cases[r["id"]]
+        # each case was judged on the run, whose wall time it carries
+        assert case.time == pytest.approx(written[4], abs=1e-3)
+        props = {p.name: p.value for p in case.properties()}
+        assert props["requirement"] == r["id"] and props["source"] == r["source"]
+        assert props.get("unit", "") == r["unit"] and props["log"] == res["log"]
+        assert props["verdict"] == "pass"
+        if r["margin"] is not None:
+            assert float(props["margin"]) == pytest.approx(r["margin"], rel=1e-5)
+            assert float(props["worst_time"]) == pytest.approx(r["worst_time"], rel=1e-5)
+    assert float({p.name: p.value for p in cases["tracking"].properties()}["margin"]) > 0

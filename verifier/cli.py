@@ -39,6 +39,9 @@ def build_parser(command: str) -> argparse.ArgumentParser:
         parser = _Parser(prog="verify", description=(
             "Verify requirement files (YAML) against the FMU closed loop. "
             f"Subcommands: {', '.join(SUBCOMMANDS)}."))
+        from . import __version__
+        parser.add_argument("-V", "--version", action="version",
+                            version=f"verify (balance-verifier) {__version__}")
         _module(MAIN_JOB).add_arguments(parser)
     return parser
 

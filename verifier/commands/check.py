@@ -9,13 +9,15 @@ each mismatch is reported and fails the file. The run logs go to ``<out>/runs/``
 whole-file SHA-256 in ``runs/SHA256SUMS``; the reports name each log by the SHA-256 of the
 log without its wall-clock record, so a rerun gives byte-identical reports.
 
-Exit code: 0 all pass, 1 any requirement fails, 2 invalid input or a tool error.
+Exit code: 0 all pass (expected failures included), 1 any requirement fails or an item
+marked ``expect: fail`` passes, 2 invalid input or a tool error.
 """
 
 from __future__ import annotations
 
 import argparse
 import sys
+import time
 from pathlib import Path
 
 from ..errors import InputError
@@ -86,6 +88,8 @@ def run(args) -> int:
     from ..requirements import verify_file
     from ..requirements.loader import load_requirement_file
 
+    from ..report.runinfo import source_date_epoch
+    source_date_epoch()   # a malformed SOURCE_DATE_EPOCH is refused before any run
     if args.jobs is not None and args.jobs < 1:
         raise InputError(f"--jobs must be at least 1, got {args.jobs}", field="--jobs")
     files = _files(args.paths)
@@ -106,9 +110,10 @@ def run(args) -> int:
     try:
         for rf in loaded:
             out_dir = base if (single and args.out) else base / rf.stem
+            started = time.time()
             outcome, info = verify_file(rf, out_dir, log=args.log, jobs=args.jobs,
                                         progress=progress)
-            res = write_file_reports(outcome, out_dir, **info)
+            res = write_file_reports(outcome, out_dir, **info, started=started)
             failures += outcome.tool_failures()
             all_results.append(res)
             links[res["file"]] = str(Path(rf.stem) / "index.html") if not single else ""
@@ -117,13 +122,16 @@ def run(args) -> int:
         progress.close()
     if not single:
         write_combined_reports(all_results, base, links)
-        n = sum(r["passed"] for r in all_results)
-        print(f"summary: {n}/{len(all_results)} files pass; combined report in {base}/")
+        n = sum(r["verdict"] == "pass" for r in all_results)
+        nx = sum(r["verdict"] == "xfail" for r in all_results)
+        bad = len(all_results) - n - nx
+        print(f"summary: {n}/{len(all_results)} files pass, {nx} expected failures, {bad} "
+              f"failing; combined report in {base}/")
     if failures:   # reports are written, but the verdicts rest on a failed tool
         print(f"error: {failures[0]}" + (f" (and {len(failures) - 1} more)"
                                          if len(failures) > 1 else ""), file=sys.stderr)
         return 2
-    return 0 if all(r["passed"] for r in all_results) else 1
+    return 0 if all(r["ok"] for r in all_results) else 1
 
 
 #: log mismatches printed on the console (the reports list every one)
@@ -131,7 +139,13 @@ _MAX_ISSUES = 12
 
 
 def _print_file(res: dict, out_dir: Path, progress) -> None:
-    lines = [f"{'PASS' if res['passed'] else 'FAIL'} {res['file']}: {res['title']}"]
+    from ..requirements.expect import label
+    head = {"pass": "PASS", "fail": "FAIL", "xfail": "XFAIL", "xpass": "XPASS"}[res["verdict"]]
+    lines = [f"{head} {res['file']}: {res['title']}"]
+    if res.get("expected_failure"):
+        lines.append(f"  expected to fail: {res['expected_failure']}")
+    for text in res.get("unexpected_passes") or ():
+        lines.append(f"  unexpected pass: {text}")
     issues = res.get("metadata_issues") or []
     for issue in issues[:_MAX_ISSUES]:
         lines.append(f"  log mismatch: {issue}")
@@ -141,7 +155,9 @@ def _print_file(res: dict, out_dir: Path, progress) -> None:
     for r in res["requirements"]:
         margin = "—" if r["margin"] is None else f"{r['margin']:+.4g} {r['unit']}"
         at = "" if r["worst_time"] is None else f" at t = {r['worst_time']:.3f} s"
-        lines.append(f"  {'pass' if r['passed'] else 'FAIL'} {r['id']}: margin {margin}{at}")
+        why = f" ({r['expected_failure']})" if r["verdict"] == "xfail" and \
+            r["expected_failure"] != res.get("expected_failure") else ""
+        lines.append(f"  {label(r['verdict'])} {r['id']}: margin {margin}{at}{why}")
     if res.get("sweep"):
         sw = res["sweep"]
         nf = sum(not p["passed"] for p in sw["points"])
@@ -149,7 +165,7 @@ def _print_file(res: dict, out_dir: Path, progress) -> None:
     s = res.get("search")
     if s:
         found = "none" if s["found"] is None else f"{s['found']:.4g} {s['unit']}"
-        lines.append(f"  {'pass' if s['passed'] else 'FAIL'} search {s['parameter']}: "
+        lines.append(f"  {label(s['verdict'])} search {s['parameter']}: "
                      f"largest pass {found} (required >= {s['minimum']:g} {s['unit']})")
     lines.append(f"  reports: {out_dir}/index.html, report.md, junit.xml, results.json")
     text = "\n".join(lines)

@@ -13,10 +13,12 @@ __all__ = ["write_file_reports", "write_combined_reports", "file_results", "tool
 
 
 def write_file_reports(outcome, out_dir: str | Path, *, mode: str = "simulation",
-                       log: str | None = None, log_sha256: str | None = None) -> dict:
-    """Write the four reports of one requirement file into ``out_dir``; return results."""
+                       log: str | None = None, log_sha256: str | None = None,
+                       started: float | None = None) -> dict:
+    """Write the four reports of one requirement file into ``out_dir``; return results.
+    ``started``: POSIX time the verification of the file started (the reports' date)."""
     out = Path(out_dir)
-    res = file_results(outcome, mode=mode, log=log, log_sha256=log_sha256)
+    res = file_results(outcome, mode=mode, log=log, log_sha256=log_sha256, started=started)
     write_json(out / "results.json", res)
     write_markdown(out / "report.md", file_markdown(res))
     write_junit(out / "junit.xml", [res])
@@ -30,6 +32,7 @@ def write_combined_reports(results: list[dict], out_dir: str | Path,
     out = Path(out_dir)
     write_json(out / "results.json", {"schema": "balance-verifier/summary/1",
                                       "passed": all(r["passed"] for r in results),
+                                      "ok": all(r["ok"] for r in results),
                                       "files": results})
     md = combined_markdown(results) + "\n" + "\n".join(file_markdown(r, 2) for r in results)
     write_markdown(out / "report.md", md)

@@ -13,6 +13,7 @@ h1{font-size:1.5em}h2{font-size:1.2em;margin-top:1.6em}
 table{border-collapse:collapse;margin:.6em 0}td,th{border:1px solid #ccc;padding:.25em .6em;
 font-size:.9em;vertical-align:top}th{background:#f3f3f3}
 .pass{color:#17702c;font-weight:600}.fail{color:#b3261e;font-weight:700}
+.xfail{color:#8a5a00;font-weight:600}
 .req{border:1px solid #ddd;padding:.6em 1em;margin:1em 0;border-radius:4px}
 code{background:#f5f5f5;padding:0 .2em}img{max-width:100%}.small{color:#666;font-size:.85em}
 """
@@ -22,8 +23,20 @@ def _e(x) -> str:
     return html.escape(str(x))
 
 
-def _verdict(ok: bool) -> str:
-    return '<span class="pass">PASS</span>' if ok else '<span class="fail">FAIL</span>'
+def _verdict(ok) -> str:
+    """``ok``: a bool (the check's verdict) or a verdict of :mod:`..requirements.expect`."""
+    if ok is True or ok == "pass":
+        return '<span class="pass">PASS</span>'
+    if ok == "xfail":
+        return '<span class="xfail">EXPECTED FAILURE</span>'
+    if ok == "xpass":
+        return '<span class="fail">UNEXPECTED PASS</span>'
+    return '<span class="fail">FAIL</span>'
+
+
+def _v(r) -> str:
+    """The verdict of a results dict (expected failures included)."""
+    return _verdict(r.get("verdict") or r["passed"])
 
 
 def _margin(r) -> str:
@@ -43,9 +56,13 @@ def file_html(outcome, res: dict) -> str:
     rf = outcome.rf
     parts = [f"<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>"
              f"<title>{_e(rf.title)}</title><style>{_CSS}</style></head><body>",
-             f"<h1>{_verdict(res['passed'])} {_e(rf.title)}</h1>",
+             f"<h1>{_v(res)} {_e(rf.title)}</h1>",
              f"<p>File <code>{_e(rf.path)}</code> · id <code>{_e(rf.id)}</code> · "
              f"traceability: <b>{_e(rf.source or '—')}</b></p>"]
+    if res.get("expected_failure"):
+        parts.append(f"<p class='xfail'>Expected to fail: {_e(res['expected_failure'])}</p>")
+    for text in res.get("unexpected_passes") or ():
+        parts.append(f"<p class='fail'>Unexpected pass: {_e(text)}</p>")
     if rf.description:
         parts.append(f"<p>{_e(rf.description)}</p>")
     sc = rf.scenario
@@ -66,7 +83,10 @@ def file_html(outcome, res: dict) -> str:
         parts.append(f"<tr><td><a href='#req-{_e(r['id'])}'>{_e(r['id'])}</a></td>"
                      f"<td>{_e(r['text'])}</td><td>{_e(r['source'])}</td>"
                      f"<td><code>{_e(r['check'])}</code> {_e(r['signal'])}</td>"
-                     f"<td>{_verdict(r['passed'])}</td><td>{_margin(r)}</td><td>{wt}</td></tr>")
+                     f"<td>{_v(r)}"
+                     + (f"<br><span class='small'>{_e(r['expected_failure'])}</span>"
+                        if r.get("expected_failure") else "")
+                     + f"</td><td>{_margin(r)}</td><td>{wt}</td></tr>")
     parts.append("</table>")
     for r in outcome.nominal.results:
         fig = plots.requirement_figure(r)
@@ -77,11 +97,14 @@ def file_html(outcome, res: dict) -> str:
     sw = res.get("sweep")
     if sw:
         ids = [r["id"] for r in res["requirements"]]
-        parts.append(f"<h2>Sweep {_verdict(sw['passed'])}</h2><table><tr><th>point</th>"
+        sweep_ok = all(r.get("verdict") in ("pass", "xfail") for p in sw["points"]
+                       for r in p["requirements"])
+        parts.append(f"<h2>Sweep {_verdict(sw['passed'] or ('xfail' if sweep_ok else False))}"
+                     "</h2><table><tr><th>point</th>"
                      + "".join(f"<th>{_e(i)}</th>" for i in ids) + "<th>log</th></tr>")
         for p in sw["points"]:
             point = ", ".join(f"{_e(k)} = {_e(v)}" for k, v in p["values"].items())
-            cells = "".join(f"<td>{_verdict(r['passed'])} {_margin(r)}</td>"
+            cells = "".join(f"<td>{_v(r)} {_margin(r)}</td>"
                             for r in p["requirements"])
             parts.append(f"<tr><td>{point}</td>{cells}<td class='small'>{_e(p['log'] or '')}"
                          f"</td></tr>")
@@ -92,7 +115,7 @@ def file_html(outcome, res: dict) -> str:
     s = res.get("search")
     if s:
         found = "no value passed" if s["found"] is None else f"{s['found']:.4g} {_e(s['unit'])}"
-        parts.append(f"<h2>Capability search {_verdict(s['passed'])}</h2>"
+        parts.append(f"<h2>Capability search {_v(s)}</h2>"
                      f"<p>{_e(s.get('text') or '')} {('(' + _e(s['source']) + ')') if s.get('source') else ''}"
                      f"</p><p>Largest value of <code>{_e(s['parameter'])}</code> for which all "
                      f"requirements pass: <b>{found}</b> (resolution {s['resolution']:.3g} "
@@ -108,6 +131,19 @@ def file_html(outcome, res: dict) -> str:
                          f"<td class='small'>{_e(e['log'] or '')}</td></tr>")
         parts.append("</table>")
     parts.append("<h2>Provenance</h2><table>")
+    wall, meta = res.get("wallclock") or {}, res.get("metadata") or {}
+    rows = [("date (UTC)", wall.get("timestamp")), ("host", wall.get("hostname")),
+            ("balance-verifier", meta.get("tool_version")),
+            ("git commit of the requirement file", (meta.get("git_commit") or "") +
+             (" (modified since)" if meta.get("git_modified") else "") or None)]
+    rows += [(f"SHA-256 of the {k} FMU", v) for k, v in (meta.get("fmu_sha256") or {}).items()]
+    rows += [("SHA-256 of the SSP", meta.get("ssp_sha256"))]
+    rows += [(f"design input {k}", v) for k, v in (meta.get("design_inputs") or {}).items()]
+    rows += [(f"gain {k}", f"{v:.6g}" if isinstance(v, float) else v)
+             for k, v in (meta.get("gains") or {}).items()]
+    for k, v in rows:
+        if v:
+            parts.append(f"<tr><th>{_e(k)}</th><td><code>{_e(v)}</code></td></tr>")
     parts.append(f"<tr><th>log file</th><td><code>{_e(res.get('log') or '—')}</code></td></tr>")
     from ..requirements.digest import CONTENT_LABEL
     parts.append(f"<tr><th>{_e(CONTENT_LABEL)}</th><td><code>"
@@ -127,12 +163,13 @@ def file_html(outcome, res: dict) -> str:
 def combined_html(files: list[dict], links: dict[str, str]) -> str:
     rows = "".join(
         f"<tr><td><a href='{_e(links.get(r['file'], ''))}'>{_e(r['file'])}</a></td>"
-        f"<td>{_e(r['title'])}</td><td>{_e(r['source'])}</td><td>{_verdict(r['passed'])}</td>"
+        f"<td>{_e(r['title'])}</td><td>{_e(r['source'])}</td><td>{_v(r)}</td>"
         f"<td>{r['summary']['failed']}/{r['summary']['requirements']}</td></tr>" for r in files)
-    n = sum(r["passed"] for r in files)
+    n = sum(r.get("verdict", "pass" if r["passed"] else "fail") in ("pass", "xfail")
+            for r in files)
     return (f"<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>Verification "
             f"summary</title><style>{_CSS}</style></head><body><h1>Verification summary: "
-            f"{n}/{len(files)} files pass</h1><table><tr><th>file</th><th>title</th>"
+            f"{n}/{len(files)} files pass or fail as expected</h1><table><tr><th>file</th><th>title</th>"
             f"<th>source</th><th>verdict</th><th>failed</th></tr>{rows}</table></body></html>\n")
 
 

@@ -1,7 +1,8 @@
 """``results.json``: the machine-readable form of a verification, which the other reports
 (and ``scripts/requirements_table.py``) are rendered from.
 
-No wall-clock time is written, so the same inputs give the same file. For the same reason
+Wall-clock data (date, host, wall times) are only in its ``wallclock`` block, fixed when
+``SOURCE_DATE_EPOCH`` is set, so the same inputs then give the same file. For the same reason
 the log is identified by ``log_sha256_without_wallclock`` (:mod:`verifier.requirements.digest`);
 the whole-file SHA-256 ``log_sha256`` is given only for a log passed with ``--log`` (an
 input, the same on every rerun); of simulated logs it is in ``runs/SHA256SUMS``.
@@ -31,8 +32,15 @@ def tool_versions() -> dict[str, str]:
 
 
 def file_results(outcome, *, mode: str = "simulation", log: str | None = None,
-                 log_sha256: str | None = None) -> dict:
-    """results.json content of one requirement file (a FileOutcome)."""
+                 log_sha256: str | None = None, started: float | None = None) -> dict:
+    """results.json content of one requirement file (a FileOutcome).
+
+    ``verdict`` / ``ok`` take expected failures into account (:mod:`..requirements.expect`);
+    ``passed`` is the verdict of the checks alone. ``metadata`` is the deterministic run
+    metadata, ``wallclock`` the date, host and wall times (:mod:`.runinfo`); ``started``:
+    POSIX time the verification started."""
+    from ..requirements.expect import classify
+    from .runinfo import run_metadata, wallclock
     rf = outcome.rf
     nominal = outcome.nominal.to_dict()
     reqs = nominal["requirements"]
@@ -44,7 +52,7 @@ def file_results(outcome, *, mode: str = "simulation", log: str | None = None,
                  "points": [p.to_dict() for p in outcome.sweep]}
     search = outcome.search.to_dict() if outcome.search else None
     n_fail = sum(not r["passed"] for r in reqs)
-    return {
+    res = {
         "schema": SCHEMA,
         "file": rf.path,
         "id": rf.id,
@@ -68,7 +76,10 @@ def file_results(outcome, *, mode: str = "simulation", log: str | None = None,
                     "search_passed": None if search is None else search["passed"]},
         "tools": tool_versions(),
         "log_tools": outcome.nominal.log_versions or None,
+        "metadata": run_metadata(outcome),
+        "wallclock": wallclock(outcome, started),
     }
+    return classify(res, rf)
 
 
 def write_json(path: str | Path, data: dict) -> Path:

@@ -126,6 +126,8 @@ class Requirement:
     unit: str = ""               #: display unit of margins (the requirement's own unit)
     signal_unit: str = ""        #: SI unit of the signal (pint text)
     signal_info: SignalInfo | None = None
+    #: ``expect: fail`` with this reason (:mod:`verifier.requirements.expect`), else None
+    expect_fail: str | None = None
 
     def margin_in_unit(self, margin_si: float | None) -> float | None:
         """A margin in the signal's SI unit expressed in the requirement's unit."""
@@ -193,6 +195,8 @@ class RequirementFile:
     text: str
     node: Node = field(repr=False)
     bound: bool = False
+    #: ``expect: fail`` of the whole file with this reason, else None
+    expect_fail: str | None = None
 
     @property
     def stem(self) -> str:
@@ -282,7 +286,19 @@ def requirement_file_from_text(text: str, file: str = "<requirements>") -> Requi
                            source=doc.get("source", ""), description=doc.get("description", ""),
                            scenario=scenario, requirements=reqs, sweep=sweep, search=search,
                            csv=csv, vehicle=vehicle, design=design, system=system, text=text,
-                           node=node)
+                           node=node, expect_fail=_expectation(node, "", doc))
+
+
+def _expectation(node: Node, path: str, item: dict) -> str | None:
+    """The reason of an ``expect: fail`` (None without one); a reason needs the mark and
+    the mark a reason, so that no expected failure is undocumented."""
+    at = (lambda key: f"{path}.{key}" if path else key)  # noqa: E731
+    if "expect" in item and "reason" not in item:
+        raise node.error(at("expect"), "'expect: fail' needs a 'reason:' saying why it is "
+                         "expected to fail")
+    if "reason" in item and "expect" not in item:
+        raise node.error(at("reason"), "'reason' is given without 'expect: fail'")
+    return str(item["reason"]).strip() if "expect" in item else None
 
 
 def _check_vehicle(node: Node, vehicle):
@@ -370,7 +386,7 @@ def _requirement(node: Node, i: int, item: dict, scenario: Scenario) -> Requirem
     return Requirement(id=item["id"], text=item["text"], source=item.get("source", ""),
                        check=check, signal=body["signal"], reference=body.get("reference"),
                        raw=dict(body), file=node.file, line=node.line(path), path=cpath,
-                       params=params)
+                       params=params, expect_fail=_expectation(node, path, item))
 
 
 def _bind(node: Node, req: Requirement, catalog: SignalCatalog, scenario: Scenario):

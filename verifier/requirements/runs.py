@@ -20,6 +20,7 @@ from __future__ import annotations
 import inspect
 import os
 import re
+import time
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -49,6 +50,9 @@ class RunOutcome:
     traces: dict = field(default_factory=dict, repr=False)   #: name -> (t, values) for plots
     metadata_issues: list[str] = field(default_factory=list)
     log_versions: dict = field(default_factory=dict)   #: tool versions recorded in a log
+    #: wall time of the run and its evaluation [s]; not in to_dict (reports stay
+    #: reproducible), reported through verifier.report.runinfo.wallclock
+    wall_time: float = 0.0
 
     @property
     def passed(self) -> bool:
@@ -75,9 +79,11 @@ class SearchOutcome:
     non_monotone: bool = False
     text: str = ""
     source: str = ""
+    #: run name -> wall time [s] of each search run (not in to_dict, as RunOutcome.wall_time)
+    wall_times: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict:
-        return dict(self.__dict__)
+        return {k: v for k, v in self.__dict__.items() if k != "wall_times"}
 
 
 
@@ -183,6 +189,7 @@ def run_point(rf: RequirementFile, name: str, values: dict, log_path: str | None
               only=None, keep_plots=True, traces: tuple[str, ...] = (),
               ssp: str | None = None) -> RunOutcome:
     """Simulate the file's scenario with ``values`` replaced and evaluate it."""
+    started = time.perf_counter()
     scenario = rf.scenario_with(values) if values else rf.scenario
     if log_path:
         Path(log_path).parent.mkdir(parents=True, exist_ok=True)
@@ -195,6 +202,7 @@ def run_point(rf: RequirementFile, name: str, values: dict, log_path: str | None
                      log=log_path, end_time=end, events=_event_dicts(events))
     if log_path and Path(log_path).exists():
         out.log_digest = log_content_sha256(log_path)
+    out.wall_time = time.perf_counter() - started
     from .evaluate import _values_in
     for sig in traces:
         if sig in run.signals:
@@ -384,13 +392,15 @@ def run_search(rf: RequirementFile, runs_dir: Path, *, jobs: int,
     to_unit = (lambda x: x / scale)
     say = progress or (lambda msg: None)
     evaluations: dict[float, dict] = {}
+    wall_times: dict[str, float] = {}
+    name_of: dict[float, str] = {}
 
     def evaluate(values_si: list[float]):
         fresh = [v for v in values_si if v not in evaluations]
         tasks = []
         for v in fresh:
             text = f"{to_unit(v):.12g} {s.unit_text}"
-            name = f"search-{_slug({s.parameter: text})}"
+            name = name_of[v] = f"search-{_slug({s.parameter: text})}"
             tasks.append((rf.path, name, {s.parameter: text}, str(runs_dir / f"{name}.mcap"),
                           s.requirements, False, (), ssp))
         for v, out in zip(fresh, _run_many(tasks, jobs, None)):
@@ -399,6 +409,7 @@ def run_search(rf: RequirementFile, runs_dir: Path, *, jobs: int,
                               "failed": [r.id for r in out.results if not r.passed],
                               "log": out.log,
                               "log_sha256_without_wallclock": out.log_digest}
+            wall_times[name_of[v]] = out.wall_time
             say(f"search {s.parameter} = {to_unit(v):.6g} {s.unit}: "
                 f"{'pass' if out.passed else 'FAIL'}")
         return [evaluations[v]["passed"] for v in values_si]
@@ -433,4 +444,5 @@ def run_search(rf: RequirementFile, runs_dir: Path, *, jobs: int,
                          first_fail=None if first_fail is None else to_unit(first_fail),
                          passed=bool(passed),
                          evaluations=[evaluations[v] for v in sorted(evaluations)],
-                         non_monotone=non_monotone, text=s.text, source=s.source)
+                         non_monotone=non_monotone, text=s.text, source=s.source,
+                         wall_times=wall_times)
