@@ -79,3 +79,37 @@ def test_undamped_vehicle_still_designs(tmp_path):
     closed = np.linalg.eigvals(des.A - des.B[:, :1] @ np.array([d["placement"]["K"]]))
     assert np.sort(closed.real) == pytest.approx(
         sorted([-80.0 if p.real > 0 else p.real for p in np.linalg.eigvals(des.A)]), abs=1e-6)
+
+
+def test_design_inputs_as_options_with_units():
+    """Bryson's rule by hand: q_1 = (1/4) / x_1,max^2, R = 1 / u_max^2 (section V-B)."""
+    d = _design_json("--x-max", "2 cm, 20 deg, 1.51 cm/s, 1 rpm", "--u-max", "30 mN*m")
+    Q = d["lqr"]["Q"]
+    assert Q[0][0] == pytest.approx(0.25 / 0.02 ** 2, rel=1e-9)          # 625, was 2500
+    assert Q[1][1] == pytest.approx(0.25 / (20 * 3.141592653589793 / 180) ** 2, rel=1e-9)
+    R = d["lqr"]["R"]
+    assert (R[0][0] if isinstance(R, list) else R) == pytest.approx(1 / 0.03 ** 2, rel=1e-9)
+    # the same limits written in other units give the same design
+    other = _design_json("--x-max", "20 mm, 0.349065850398866 rad, 0.0151 m/s, 6 deg/s",
+                         "--u-max", "0.03 N*m")
+    assert other["lqr"]["K"] == pytest.approx(d["lqr"]["K"], rel=1e-9)
+
+
+@pytest.mark.parametrize("args,needle", [
+    (("design", "--x-max", "2 cm, 20 deg"), "--x-max: expected a list of 4 quantities"),
+    (("design", "--u-max", "3 kg"), "--u-max: wrong dimension"),
+    (("design", "--R-v", "1e-10 m^2/s, 1e-4 rad^2/s, 1e-2 m^2/s^3, -1 rad^2/s^3"),
+     "--R-v: every entry must be positive"),
+    (("design", "--placement-pole", "80 1/s"), "--placement-pole: must be negative"),
+])
+def test_bad_design_input_options_name_the_option(args, needle):
+    proc = _run(*args)
+    assert proc.returncode == 2 and needle in proc.stderr, proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1
+
+
+def test_version_is_the_installed_distributions():
+    from importlib.metadata import version
+    proc = _run("--version")
+    assert proc.returncode == 0
+    assert proc.stdout.strip() == f"verify (balance-verifier) {version('balance-verifier')}"

@@ -11,18 +11,58 @@ from .options import positive_quantity
 from ..vehicle import load_vehicle
 
 
+#: option -> (design input key of verifier.design.inputs, help); units as in a
+#: requirement file's design: block, every value with its unit
+DESIGN_OPTIONS = {
+    "--x-max": ("x_max", "Bryson's maximum state errors of x_t, theta, x_t_dot, theta_dot, "
+                "comma-separated (default: '1 cm, 20 deg, 1.51 cm/s, 1 rpm', section V-B)"),
+    "--u-max": ("u_max", "Bryson's maximum wheel torque (default: 0.0153 N*m, as the paper)"),
+    "--placement-pole": ("placement_pole", "where pole placement (eq 43) moves the unstable "
+                         "pole (default: -80 1/s)"),
+    "--R-v": ("process_noise", "process-noise intensities of x_t, theta, x_t_dot, theta_dot, "
+              "comma-separated (default: '1e-10 m^2/s, 1e-4 rad^2/s, 1e-2 m^2/s^3, "
+              "1 rad^2/s^3')"),
+    "--accel-motion-std": ("accel_motion_std", "extra standard deviation of the accelerometer "
+                           "tilt from the chassis' own acceleration (default: 2 deg)"),
+}
+
+
 def add_arguments(parser) -> None:
     parser.add_argument("--vehicle", metavar="FILE", help="vehicle parameter file (YAML with units); "
                         "default: the nominal vehicle of the paper")
     parser.add_argument("--period", default="1 ms", help="controller sample period, with unit "
                         "(default: 1 ms)")
+    for option, (key, text) in DESIGN_OPTIONS.items():
+        aliases = ("--process-noise",) if key == "process_noise" else ()
+        parser.add_argument(option, *aliases, dest=key, metavar="Q", help=text)
     parser.add_argument("--format", choices=("text", "json"), default="text")
+
+
+def design_inputs_from_options(args) -> DesignInputs:
+    """DesignInputs from the command line; errors name the option."""
+    from ..design.inputs import design_inputs_from_mapping
+    from ..errors import InputError
+
+    period = positive_quantity(args.period, "s", "--period")
+    given, option_of = {}, {}
+    for option, (key, _) in DESIGN_OPTIONS.items():
+        raw = getattr(args, key, None)
+        if raw is None:
+            continue
+        option_of[key] = option
+        given[key] = [x.strip() for x in raw.split(",")] if key in ("x_max", "process_noise") \
+            else raw
+    try:
+        return design_inputs_from_mapping(given, base=DesignInputs(period=period), path="design")
+    except InputError as exc:
+        key = (exc.field or "").partition(".")[2]
+        exc.field = option_of.get(key, exc.field)
+        raise
 
 
 def run(args) -> int:
     vehicle = load_vehicle(args.vehicle)
-    period = positive_quantity(args.period, "s", "--period")
-    design = design_controller(vehicle, DesignInputs(period=period))
+    design = design_controller(vehicle, design_inputs_from_options(args))
     if args.format == "json":
         print(json.dumps(design.to_dict(), indent=1))
     else:
