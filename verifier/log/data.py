@@ -9,8 +9,12 @@ import numpy as np
 
 @dataclass
 class Signal:
-    """One signal ``component.variable``: sample times ``t`` [s], ``values`` and SI ``unit``.
+    """One signal ``component.variable``: sample times ``t`` [s], ``values`` and their ``unit``.
 
+    ``values`` are in ``unit``, the unit the source declares: the FMU's modelDescription unit
+    in its FMI spelling (``rpm`` for ``plant.gearbox_speed_rpm``, ``rad`` for
+    ``plant.theta``, ``N.m``), or a CSV column's declared unit; not necessarily SI. ``""``:
+    dimensionless. The checks of :mod:`verifier.check` convert bounds to this unit.
     ``values`` is float64 for Reals, int64 for Integers and bool for Booleans.
     """
 

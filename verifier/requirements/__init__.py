@@ -7,18 +7,32 @@ API::
     outcome, info = verify_file(rf, out, log="run.mcap")              # or a recorded run
     outcome.passed, outcome.nominal.results[0].margin
 
-The check operators alone are in :mod:`verifier.requirements.checks`.
+The check operators with units (a Signal and quantities: ``always(run["plant.theta"],
+below="5 deg", absolute=True)``) are :mod:`verifier.check`'s, re-exported here; on plain
+arrays in one unit they are in :mod:`verifier.requirements.checks`.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
-from .checks import CheckResult, always, eventually, never, no_event, settles, tracks
+from .checks import CheckResult
 from .evaluate import RequirementResult, evaluate_requirement
 from .loader import RequirementFile, load_requirement_file, requirement_file_from_text
 from .digest import log_content_sha256, sha256_of
 from .runs import FileOutcome, RunOutcome, SearchOutcome, run_file
+
+#: the operators with units (a Signal, bounds as quantities, bare numbers in the signal's
+#: unit: see verifier.check), loaded on use (verifier.check imports this package); the
+#: operators on plain arrays are in .checks
+_UNIT_AWARE = ("tracks", "always", "never", "settles", "eventually", "no_event")
+
+
+def __getattr__(name):
+    if name in _UNIT_AWARE:
+        from .. import check
+        return getattr(check, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 __all__ = ["load_requirement_file", "requirement_file_from_text", "verify_file",
            "evaluate_log", "RequirementFile", "RequirementResult", "FileOutcome",

@@ -217,7 +217,7 @@ def run_point(rf: RequirementFile, name: str, values: dict, log_path: str | None
     return out
 
 
-_LOADED: dict[str, RequirementFile] = {}
+_LOADED: dict[tuple[str, str], RequirementFile] = {}
 
 
 @dataclass
@@ -246,12 +246,14 @@ def _worker(args):
 
 
 def _worker_run(args) -> RunOutcome:
-    path, name, values, log_path, only, keep_plots, traces, ssp = args
-    rf = _LOADED.get(path)
-    if rf is None:  # once per process: load and bind the file
+    (path, text), name, values, log_path, only, keep_plots, traces, ssp = args
+    rf = _LOADED.get((path, text))
+    if rf is None:  # once per process: parse and bind the text the parent loaded (which
+        # need not be a file on disk, and which the file may no longer hold)
+        from .loader import requirement_file_from_text
         from .signals import default_catalog
-        rf = _LOADED[path] = load_requirement_file(path).bind(default_catalog(
-            load_requirement_file(path).system))
+        parsed = requirement_file_from_text(text, path)
+        rf = _LOADED[(path, text)] = parsed.bind(default_catalog(parsed.system))
     return run_point(rf, name, values, log_path, only=only, keep_plots=keep_plots,
                      traces=traces, ssp=ssp)
 
@@ -357,7 +359,8 @@ def run_file(rf: RequirementFile, out_dir: str | Path, *, jobs: int | None = Non
     traces = trace_signals(rf)
 
     def task(name, values, only=None, keep=True):
-        return (rf.path, name, values, str(runs / f"{name}.mcap"), only, keep, traces, ssp)
+        return ((rf.path, rf.text), name, values, str(runs / f"{name}.mcap"), only, keep,
+                traces, ssp)
 
     points = sweep_points(rf.sweep) if rf.sweep else []
     tasks = [task("nominal", {})]
@@ -401,7 +404,8 @@ def run_search(rf: RequirementFile, runs_dir: Path, *, jobs: int,
         for v in fresh:
             text = f"{to_unit(v):.12g} {s.unit_text}"
             name = name_of[v] = f"search-{_slug({s.parameter: text})}"
-            tasks.append((rf.path, name, {s.parameter: text}, str(runs_dir / f"{name}.mcap"),
+            tasks.append(((rf.path, rf.text), name, {s.parameter: text},
+                          str(runs_dir / f"{name}.mcap"),
                           s.requirements, False, (), ssp))
         for v, out in zip(fresh, _run_many(tasks, jobs, None)):
             evaluations[v] = {"value": to_unit(v), "passed": out.passed, "status": out.status,
