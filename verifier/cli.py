@@ -18,6 +18,9 @@ SUBCOMMANDS = {
     "design": "Print the LTI model analysis and the LQR / Kalman / discrete LQG design.",
     "build": "Generate and compile the FMUs and the SSP of the closed loop.",
     "simulate": "Run a scenario on the FMUs and log every signal to MCAP.",
+    "compare": "Compare a run's log with a baseline log within tolerances.",
+    "plot": "Plot signals of a log (to a PNG, or in a window).",
+    "export": "Export signals of a log to CSV.",
 }
 MAIN_JOB = "check"  # verify PATH... runs verifier.commands.check
 
