@@ -105,6 +105,8 @@ def evaluate_requirement(req: Requirement, signals: dict, events=(), *, start: f
         r = _values_in(ref, req.signal_unit)
         res = checks.tracks(t, y, np.asarray(ref.t, float), r, tolerance=p["tolerance"],
                             lag=p["lag"], **window)
+    elif req.check == "baseline":
+        res = _baseline_check(req, t, y, window)
     elif req.check == "no_event":
         name = req.signal.rpartition(".")[2]
         res = checks.no_event(t, np.asarray(sig.values), events=events, name=name, **window)
@@ -154,6 +156,39 @@ def evaluate_requirement(req: Requirement, signals: dict, events=(), *, start: f
                              details=details)
 
 
+_BASELINES: dict[tuple, dict] = {}
+
+
+def _baseline_check(req: Requirement, t, y, window) -> checks.CheckResult:
+    """The run's signal against the baseline log's (:func:`verifier.compare.compare_signal`),
+    both in the requirement's signal unit, on the requirement's window."""
+    from pathlib import Path
+
+    from ..compare import compare_signal
+    from ..log import read_log
+    from ..log.data import Signal
+
+    path = req.params["log"]
+    key = (path, Path(path).stat().st_mtime_ns)
+    if key not in _BASELINES:
+        _BASELINES.clear()
+        _BASELINES[key] = read_log(path).signals
+    b = _BASELINES[key][req.signal]
+    bv = _values_in(b, req.signal_unit)
+    keep = (t >= window["start"] - 1e-9) & (t <= window["stop"] + 1e-9)
+    bkeep = (b.t >= window["start"] - 1e-9) & (b.t <= window["stop"] + 1e-9)
+    c = compare_signal(req.signal, Signal(b.t[bkeep], bv[bkeep], req.signal_unit),
+                       Signal(t[keep], y[keep], req.signal_unit),
+                       abs_tol=req.params.get("abs_tol", 0.0), rel_tol=req.params["rel_tol"],
+                       time_tol=req.params["time_tol"])
+    plot = {}
+    if c.plot:
+        plot = {"t": c.plot["t"], "y": c.plot["y"], "reference": c.plot["baseline"],
+                "lower": c.plot["lower"], "upper": c.plot["upper"]}
+    return checks.CheckResult(c.passed, c.margin, c.worst_time, c.message, plot,
+                              {"max_distance": c.max_difference})
+
+
 def _message(req: Requirement, res) -> str:
     """The operator's finding in the requirement's own unit."""
     u = req.unit
@@ -161,6 +196,10 @@ def _message(req: Requirement, res) -> str:
     d = res.details
     if res.margin is None or req.check == "no_event":
         return res.message
+    if req.check == "baseline":
+        dist = req.margin_in_unit(d["max_distance"])
+        return (f"largest difference to the baseline {dist:.4g} {u}{at}; "
+                + res.message.partition("; ")[2] if "; " in res.message else res.message)
     if req.check == "tracks":
         dist = req.margin_in_unit(d["max_distance"])
         return (f"largest distance to the reference delayed by 0..{req.raw['lag']}: "

@@ -49,11 +49,12 @@ from .signals import SignalCatalog, SignalInfo, fmi_unit_to_pint
 #: check keys that are times (seconds) rather than values of the signal
 _TIME_KEYS = ("lag", "within", "hold", "from", "until")
 #: check keys that are values in the signal's unit
-_VALUE_KEYS = ("tolerance", "below", "above", "target", "band")
+_VALUE_KEYS = ("tolerance", "below", "above", "target", "band", "abs_tol")
 #: which key gives a requirement its display unit (for margins), by check
 _DISPLAY_KEY = {"tracks": ("tolerance",), "always": ("below", "above", "band"),
                 "never": ("above", "below"), "settles": ("band", "below", "above"),
-                "eventually": ("band", "below", "above"), "no_event": ()}
+                "eventually": ("band", "below", "above"), "no_event": (),
+                "baseline": ("abs_tol",)}
 
 
 @dataclass
@@ -258,6 +259,8 @@ def requirement_file_from_text(text: str, file: str = "<requirements>") -> Requi
     validate(node)
     doc = node.value
     reqs = [_requirement(node, i, item, scenario) for i, item in enumerate(doc["requirements"])]
+    if "baseline" in doc:
+        reqs += _baseline(node, doc["baseline"], file, doc)
     sweep = _sweep(node, doc.get("sweep"), scenario) if "sweep" in doc else []
     ids = [r.id for r in reqs]
     search = _search(node, doc["search"], scenario, ids) if "search" in doc else None
@@ -387,6 +390,60 @@ def _requirement(node: Node, i: int, item: dict, scenario: Scenario) -> Requirem
                        check=check, signal=body["signal"], reference=body.get("reference"),
                        raw=dict(body), file=node.file, line=node.line(path), path=cpath,
                        params=params, expect_fail=_expectation(node, path, item))
+
+
+def _baseline(node: Node, block: dict, file: str, doc: dict) -> list[Requirement]:
+    """One requirement ``baseline-<signal>`` per compared signal (:mod:`verifier.compare`)."""
+    for other in ("sweep", "search"):
+        if other in doc:
+            raise node.error("baseline", f"a baseline compares the nominal run; a file with "
+                             f"a '{other}' cannot have one (put it in its own file)")
+    log = Path(file).parent / block["log"]
+    if not log.is_file():
+        raise node.error("baseline.log", f"baseline log not found: {log}")
+    from ..log import read_log
+    base = read_log(log)
+    names = block.get("signals") or sorted(n for n, sg in base.signals.items()
+                                           if sg.type == "Real")
+    for j, name in enumerate(names):
+        if name not in base.signals:
+            from ..names import did_you_mean
+            raise node.error(f"baseline.signals.{j}", f"the baseline log has no signal "
+                             f"'{name}'{did_you_mean(name, base.signals)}")
+    params: dict[str, Any] = {"rel_tol": float(block.get("rel_tol", 0.0)), "log": str(log)}
+    params["time_tol"] = _time(node, "baseline.time_tol", block["time_tol"]) \
+        if "time_tol" in block else 0.0
+    tol = block.get("abs_tol")
+    out = []
+    for name in names:
+        raw: dict[str, Any] = {"signal": name}
+        if isinstance(tol, dict):
+            if name in tol:
+                raw["abs_tol"] = tol[name]
+        elif tol is not None and _same_dim(_base_text(tol) if _has_unit(tol) else "",
+                                           fmi_unit_to_pint(base.signals[name].unit)):
+            raw["abs_tol"] = tol
+        for key in ("abs_tol",):
+            if key in raw:
+                Quantity(raw[key], f"baseline.{key}", node).check_quantity()
+        text = (f"{name} matches the baseline {block['log']} within "
+                + (f"{raw['abs_tol']}" if "abs_tol" in raw else "0")
+                + (f" or {params['rel_tol']:g} of |baseline|" if params["rel_tol"] else "")
+                + (f", ±{block['time_tol']} in time" if "time_tol" in block else ""))
+        out.append(Requirement(id=f"baseline-{name}", text=text,
+                               source=block.get("source", doc.get("source", "")),
+                               check="baseline", signal=name, reference=None, raw=raw,
+                               file=node.file, line=node.line("baseline"), path="baseline",
+                               params=dict(params)))
+    return out
+
+
+def _has_unit(text) -> bool:
+    try:
+        q = ureg.Quantity(str(text).strip())
+    except Exception:
+        return False
+    return isinstance(q, pint.Quantity) and not q.unitless
 
 
 def _bind(node: Node, req: Requirement, catalog: SignalCatalog, scenario: Scenario):
