@@ -88,12 +88,19 @@ def file_html(outcome, res: dict) -> str:
                         if r.get("expected_failure") else "")
                      + f"</td><td>{_margin(r)}</td><td>{wt}</td></tr>")
     parts.append("</table>")
+    shows = {q.id: q.show for q in rf.requirements if getattr(q, "show", None)}
     for r in outcome.nominal.results:
         fig = plots.requirement_figure(r)
+        if r.id in shows:
+            extra = plots.signals_figure(outcome.nominal.traces, shows[r.id],
+                                         f"{r.id}: shown with it")
+            fig_extra = _img(extra, f"{r.id} signals")
+        else:
+            fig_extra = ""
         parts.append(f"<div class='req' id='req-{_e(r.id)}'><b>{_e(r.id)}</b> — {_e(r.text)} "
                      f"({_e(r.source)}) {_verdict(r.passed)}, margin {_margin(r)}"
                      f"<br><span class='small'>{_e(r.message)}</span><br>"
-                     f"{_img(fig, r.id)}</div>")
+                     f"{_img(fig, r.id)}{fig_extra}</div>")
     sw = res.get("sweep")
     if sw:
         ids = [r["id"] for r in res["requirements"]]
@@ -111,7 +118,20 @@ def file_html(outcome, res: dict) -> str:
         parts.append("</table>")
         from ..requirements.runs import trace_signals
         for sig in trace_signals(rf):
-            parts.append(_img(plots.sweep_figure(outcome.sweep, sig), f"sweep {sig}"))
+            # the requirement whose unit the traces are in (the first naming the signal):
+            # its transform (abs) and thresholds are drawn, if it bounds this signal
+            req = next((r for r in rf.requirements if sig in (r.signal, r.reference)), None)
+            req = req if req is not None and req.signal == sig else None
+            parts.append(_img(plots.sweep_figure(outcome.sweep, sig, req), f"sweep {sig}"))
+        if len(rf.sweep) == 1:
+            axis = rf.sweep[0]
+            margins = {i: [next((r["margin"] for r in p["requirements"] if r["id"] == i), None)
+                           for p in sw["points"]] for i in ids}
+            units = {r["id"]: r["unit"] for r in res["requirements"]}
+            parts.append(_img(plots.margin_figure(
+                [float(str(x).split()[0]) for x in axis.texts], margins, units,
+                f"{axis.path} [{axis.unit}]", passed=[p["passed"] for p in sw["points"]]),
+                "margin against the swept value"))
     s = res.get("search")
     if s:
         found = "no value passed" if s["found"] is None else f"{s['found']:.4g} {_e(s['unit'])}"
@@ -122,7 +142,8 @@ def file_html(outcome, res: dict) -> str:
                      f"{_e(s['unit'])}); required at least {s['minimum']:.4g} {_e(s['unit'])}."
                      + (" <span class='fail'>Non-monotone: a value passed above a failure.</span>"
                         if s.get("non_monotone") else "") + "</p>")
-        parts.append(_img(plots.search_figure(s), "search"))
+        parts.append(_img(plots.search_figure(s, {r["id"]: r["unit"]
+                                                  for r in res["requirements"]}), "search"))
         parts.append("<table><tr><th>value</th><th>verdict</th><th>failed requirements</th>"
                      "<th>log</th></tr>")
         for e in s["evaluations"]:

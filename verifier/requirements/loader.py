@@ -129,6 +129,8 @@ class Requirement:
     signal_info: SignalInfo | None = None
     #: ``expect: fail`` with this reason (:mod:`verifier.requirements.expect`), else None
     expect_fail: str | None = None
+    #: extra signals plotted with the requirement in the report (``show:``)
+    show: list[str] = field(default_factory=list)
 
     def margin_in_unit(self, margin_si: float | None) -> float | None:
         """A margin in the signal's SI unit expressed in the requirement's unit."""
@@ -389,7 +391,8 @@ def _requirement(node: Node, i: int, item: dict, scenario: Scenario) -> Requirem
     return Requirement(id=item["id"], text=item["text"], source=item.get("source", ""),
                        check=check, signal=body["signal"], reference=body.get("reference"),
                        raw=dict(body), file=node.file, line=node.line(path), path=cpath,
-                       params=params, expect_fail=_expectation(node, path, item))
+                       params=params, expect_fail=_expectation(node, path, item),
+                       show=list(item.get("show") or []))
 
 
 def _baseline(node: Node, block: dict, file: str, doc: dict) -> list[Requirement]:
@@ -449,6 +452,9 @@ def _has_unit(text) -> bool:
 def _bind(node: Node, req: Requirement, catalog: SignalCatalog, scenario: Scenario):
     err = lambda sub: (lambda msg: node.error(f"{req.path}.{sub}", msg))  # noqa: E731
     info = catalog.lookup(req.signal, err("signal"))
+    shown = req.path.rpartition(".")[0]   # requirements.<i>
+    for j, name in enumerate(req.show):
+        catalog.lookup(name, lambda msg, j=j: node.error(f"{shown}.show.{j}", msg))
     if req.check == "no_event":
         if info.type == "Real":
             raise node.error(f"{req.path}.signal", f"no_event needs a Boolean signal; "

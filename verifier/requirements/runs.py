@@ -344,7 +344,10 @@ def trace_signals(rf: RequirementFile) -> tuple[str, ...]:
         for name in (r.signal, r.reference):
             if name and name not in out:
                 out.append(name)
-    return tuple(out[:3])
+    out = out[:3]
+    for r in rf.requirements:   # the signals a requirement shows with it (show:)
+        out += [n for n in getattr(r, "show", ()) if n not in out]
+    return tuple(out)
 
 
 def run_file(rf: RequirementFile, out_dir: str | Path, *, jobs: int | None = None,

@@ -132,7 +132,7 @@ def precheck_requirements(node: Node):
     if not isinstance(reqs, list):
         raise node.error("requirements", "expected a list of requirements ('- id: ...')")
     seen: dict[str, int] = {}
-    common = ("id", "text", "source", "expect", "reason")
+    common = ("id", "text", "source", "expect", "reason", "show")
     for i, item in enumerate(reqs):
         path = f"requirements.{i}"
         if not isinstance(item, dict):
