@@ -25,7 +25,7 @@ from mcap.records import Channel, Footer, Metadata, Schema
 
 from ..errors import InputError
 from .data import Event, LogData, Signal
-from .writer import EVENTS_TOPIC, META_END
+from .writer import EVENTS_TOPIC, LOG_TOPIC, META_END
 
 _DTYPES = {"number": np.float64, "integer": np.int64, "boolean": np.bool_}
 
@@ -177,6 +177,8 @@ def read_log(path: str | Path) -> LogData:
         if topic == EVENTS_TOPIC:
             data.events = [Event(r["t"], r["kind"], r.get("component", ""),
                                  r.get("message", "")) for r in rows]
+            continue
+        if topic == LOG_TOPIC:    # the events again, for Foxglove's Log panel
             continue
         component = topic.lstrip("/")
         # every message of a channel has the schema's keys in the schema's order

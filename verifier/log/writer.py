@@ -19,7 +19,8 @@ fields (``t`` first) with the FMU variable ``name``, the protobuf ``field`` name
 ``type``, the SI ``unit``, the FMI ``causality`` and the FMU's ``description``; the
 ``signals`` metadata record repeats every signal's unit. Logs written before this encoding
 (JSON messages with a JSON Schema) are still read (:mod:`verifier.log.reader`). Events are
-few and stay JSON with a JSON Schema on ``/events``.
+few and stay JSON with a JSON Schema on ``/events``, and are written again as Foxglove's
+``foxglove.Log`` messages on ``/log`` so that Foxglove's Log panel lists them.
 
 Each value of a message belongs to the message's time ``t``: outputs are those at t, and an
 input holds the value belonging to t, its source's output at t - also under Gauss-Seidel,
@@ -68,6 +69,8 @@ META_END = "end"
 META_WALLCLOCK = "wallclock"
 
 EVENTS_TOPIC = "/events"
+#: the events again as foxglove.Log messages, which Foxglove's Log panel lists
+LOG_TOPIC = "/log"
 PROFILE = "balance-verifier"
 
 PACKAGE = "verifier"
@@ -108,6 +111,29 @@ EVENT_SCHEMA = {
     "required": ["t", "kind", "component", "message"],
     "additionalProperties": False,
 }
+
+
+#: Foxglove's foxglove.Log message (JSON encoding): timestamp, level, message, name, file,
+#: line; level 1 DEBUG, 2 INFO, 3 WARNING, 4 ERROR, 5 FATAL
+FOXGLOVE_LOG_SCHEMA = {
+    "title": "foxglove.Log",
+    "description": "A log message (the run's events)",
+    "type": "object",
+    "properties": {
+        "timestamp": {"type": "object", "title": "time",
+                      "properties": {"sec": {"type": "integer", "minimum": 0},
+                                     "nsec": {"type": "integer", "minimum": 0,
+                                              "maximum": 999999999}}},
+        "level": {"type": "integer", "minimum": 0, "maximum": 5},
+        "message": {"type": "string"},
+        "name": {"type": "string"},
+        "file": {"type": "string"},
+        "line": {"type": "integer", "minimum": 0},
+    },
+}
+#: event kind -> foxglove.Log level
+LOG_LEVELS = {"info": 2, "terminated": 2, "warning": 3, "discard": 3, "fallen": 3,
+              "error": 4, "fatal": 5}
 
 
 class Channel:
@@ -190,6 +216,7 @@ class LogWriter:
         self._chunk_size = chunk_size
         self._channels: dict[str, Channel] = {}
         self._events_id: int | None = None
+        self._log_id: int | None = None
         self._pending: list[tuple[int, int, bytes]] = []   #: (channel, log_time, record)
         self._pending_bytes = 0
         self._sequence: dict[int, int] = {}
@@ -269,6 +296,20 @@ class LogWriter:
         seq = self._next_sequence(self._events_id)
         self._add_pending(self._events_id, ns, message_record(self._events_id, seq, ns, data),
                           raw=True)
+        # the same event for Foxglove's Log panel (its timestamp: the message's log time)
+        if self._log_id is None:
+            sid = self._file.schema("foxglove.Log", "jsonschema",
+                                    json.dumps(FOXGLOVE_LOG_SCHEMA,
+                                               separators=(",", ":")).encode())
+            self._log_id = self._file.channel(LOG_TOPIC, "json", sid, {})
+        log = json.dumps({"timestamp": {"sec": ns // 1_000_000_000,
+                                        "nsec": ns % 1_000_000_000},
+                          "level": LOG_LEVELS.get(kind, 2),
+                          "message": f"{kind}: {message}" if message else kind,
+                          "name": component or "master", "file": "", "line": 0},
+                         separators=(",", ":")).encode()
+        seq = self._next_sequence(self._log_id)
+        self._add_pending(self._log_id, ns, message_record(self._log_id, seq, ns, log), raw=True)
 
     def _next_sequence(self, cid: int) -> int:
         k = self._sequence.get(cid, 0)
