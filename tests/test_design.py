@@ -127,3 +127,19 @@ def test_redesign_is_one_call(vehicle):
     assert slow.period == 5e-3 and slow.discrete_stable
     heavier = design_controller(vehicle.with_values(m_b=0.8), DesignInputs())
     assert not np.allclose(heavier.K, design_controller(vehicle).K)
+
+
+def test_design_inputs_from_quantities():
+    import math
+
+    import pytest
+
+    from verifier.design import DesignInputs
+    from verifier.errors import InputError
+    d = DesignInputs.from_quantities(period="2 ms", x_max=["2 cm", "20 deg", "1.51 cm/s",
+                                                           "1 rpm"], u_max="15.3 mN*m")
+    assert d.period == pytest.approx(2e-3) and d.u_max == pytest.approx(0.0153)
+    assert d.x_max == pytest.approx((0.02, math.radians(20), 0.0151, 2 * math.pi / 60))
+    assert d.placement_pole == DesignInputs().placement_pole
+    with pytest.raises(InputError, match="missing unit"):
+        DesignInputs.from_quantities(period=0.002)

@@ -18,7 +18,8 @@ RPM = 2 * math.pi / 60
 
 @dataclass(frozen=True)
 class DesignInputs:
-    """Inputs of the LQG design, SI units.
+    """Inputs of the LQG design, SI units (floats in the units below); with units, use
+    :meth:`from_quantities` or :func:`verifier.controller_design`.
 
     x_max
         Bryson's maximum state errors [m, rad, m/s, rad/s] (section V-B: 0.01 m, 20 deg,
@@ -57,7 +58,16 @@ class DesignInputs:
     accel_motion_std: float = math.radians(2.0)
 
     def with_values(self, **changes) -> "DesignInputs":
+        """A copy with fields replaced by SI floats (``period=2e-3``)."""
         return replace(self, **changes)
+
+    @classmethod
+    def from_quantities(cls, **inputs) -> "DesignInputs":
+        """DesignInputs from quantities with units, as a requirement file's ``design:``
+        block writes them: ``DesignInputs.from_quantities(period="2 ms", x_max=["2 cm",
+        "20 deg", "1.51 cm/s", "1 rpm"])``; a bare number is refused for a dimensional
+        input. Unset inputs keep the defaults."""
+        return design_inputs_from_mapping(inputs, base=cls())
 
 
 # file key -> (field, unit(s)); used by requirement files and the CLI to override inputs
