@@ -19,7 +19,7 @@ from verifier.design import design_controller
 from verifier.errors import ToolError
 from verifier.vehicle import load_vehicle
 
-NAMES = ["Plant", "Sensors", "Controller", "Scenario"]
+NAMES = ["Plant", "Sensors", "Controller", "Scenario", "PlantHiFi"]
 
 
 @pytest.fixture(scope="module")

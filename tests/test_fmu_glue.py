@@ -10,7 +10,7 @@ import pytest
 from fmpy.fmi2 import fmi2FMUstate, fmi2ValueReference
 from test_fmu_support import FMI2_DISCARD, FMI2_ERROR, FMI2_OK, Instance, built_fmus
 
-NAMES = ["Plant", "Sensors", "Controller", "Scenario"]
+NAMES = ["Plant", "Sensors", "Controller", "Scenario", "PlantHiFi"]
 WATCH = {"Plant": ["x_t", "theta", "theta_dot", "imu_ax"],
          "Sensors": ["gyro_raw", "accel_x_raw", "accel_z_raw", "encoder_counts"],
          "Controller": ["torque_cmd", "xhat_theta"],

@@ -149,5 +149,5 @@ class Instance:
 
 def test_build_emits_no_compiler_diagnostics():
     paths, diagnostics = built_fmus()
-    assert set(paths) == {"Plant", "Sensors", "Controller", "Scenario"}
+    assert set(paths) == {"Plant", "Sensors", "Controller", "Scenario", "PlantHiFi"}
     assert diagnostics == ()

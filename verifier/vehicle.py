@@ -52,6 +52,7 @@ class Vehicle:
     accel_sample_rate: float  #: [Hz]
     accel_bias: float       #: [m/s^2]
     source: str = "<builtin>"  #: file the values came from
+    hifi: "HiFi | None" = None  #: parameters of the high-fidelity plant (``hifi:`` section)
 
     # Derived quantities of eq 14 -------------------------------------------------------
     @property
@@ -76,6 +77,77 @@ class Vehicle:
 
     def with_values(self, **changes) -> "Vehicle":
         return replace(self, **changes)
+
+
+@dataclass(frozen=True)
+class HiFi:
+    """Parameters of the high-fidelity validation plant PlantHiFi (docs/hifi_plant.md), SI."""
+
+    track_width: float            #: distance of the two wheel contact points [m]
+    I_roll: float                 #: chassis inertia about the forward axis through the COM [kg m^2]
+    I_yaw: float                  #: chassis inertia about its own axis through the COM [kg m^2]
+    I_wd: float                   #: wheel inertia about a diameter [kg m^2]
+    mu_static: float              #: static friction coefficient [-]
+    mu_dynamic: float             #: dynamic friction coefficient [-]
+    v_stribeck: float             #: Stribeck velocity [m/s]
+    v_reg: float                  #: slip regularisation velocity [m/s]
+    supply_voltage: float         #: H-bridge supply [V]
+    k_e: float                    #: back-EMF constant = torque constant at the motor shaft [V s/rad]
+    resistance: float             #: winding resistance [ohm]
+    inductance: float             #: winding inductance [H]
+    current_limit: float          #: H-bridge current limit [A]
+    rotor_inertia: float          #: rotor inertia at the motor shaft [kg m^2]
+    gear_coulomb: float           #: gearbox Coulomb friction at the output [N m]
+    gear_friction_velocity: float  #: regularisation speed of the Coulomb friction [rad/s]
+    backlash: float               #: total play at the gearbox output [rad]
+    gear_stiffness: float         #: mesh stiffness at the output [N m/rad]
+    gear_damping: float           #: mesh damping at the output [N m s/rad]
+    motor_spread: float           #: relative k_t/k_e spread between the motors [-]
+
+
+#: key in the ``hifi:`` section -> (field, unit, bound)
+_HIFI_SCHEMA: dict[str, tuple[str, str, str]] = {
+    "track_width": ("track_width", "m", ">0"),
+    "chassis_roll_inertia": ("I_roll", "kg*m^2", ">=0"),
+    "chassis_yaw_inertia": ("I_yaw", "kg*m^2", ">=0"),
+    "wheel_diametral_inertia": ("I_wd", "kg*m^2", ">=0"),
+    "mu_static": ("mu_static", "", ">0"),
+    "mu_dynamic": ("mu_dynamic", "", ">0"),
+    "stribeck_velocity": ("v_stribeck", "m/s", ">0"),
+    "slip_regularisation": ("v_reg", "m/s", ">0"),
+    "supply_voltage": ("supply_voltage", "V", ">0"),
+    "back_emf_constant": ("k_e", "V*s/rad", ">0"),
+    "winding_resistance": ("resistance", "ohm", ">0"),
+    "winding_inductance": ("inductance", "H", ">=0"),
+    "current_limit": ("current_limit", "A", ">0"),
+    "rotor_inertia": ("rotor_inertia", "kg*m^2", ">=0"),
+    "gear_coulomb_friction": ("gear_coulomb", "N*m", ">=0"),
+    "gear_friction_velocity": ("gear_friction_velocity", "rad/s", ">0"),
+    "backlash": ("backlash", "rad", ">=0"),
+    "gear_stiffness": ("gear_stiffness", "N*m/rad", ">0"),
+    "gear_damping": ("gear_damping", "N*m*s/rad", ">=0"),
+    "motor_spread": ("motor_spread", "", ">=0"),
+}
+
+
+def _hifi_from_node(node: Node, entries) -> HiFi:
+    if not isinstance(entries, dict):
+        raise node.error("hifi", "expected a mapping of parameters")
+    values = {}
+    for key, raw in entries.items():
+        spec = _HIFI_SCHEMA.get(key)
+        if spec is None:
+            raise node.error(f"hifi.{key}", f"unknown key '{key}'{did_you_mean(key, _HIFI_SCHEMA)}")
+        fname, unit, bound = spec
+        values[fname] = _convert(node, f"hifi.{key}", raw, unit, bound)
+    missing = [f"hifi.{k}" for k in _HIFI_SCHEMA if _HIFI_SCHEMA[k][0] not in values]
+    if missing:
+        raise node.error("hifi", f"missing key(s): {', '.join(missing)}")
+    if values["mu_dynamic"] > values["mu_static"]:
+        raise node.error("hifi.mu_dynamic", "must not exceed mu_static")
+    if values["motor_spread"] >= 1:
+        raise node.error("hifi.motor_spread", "must be below 1 (a relative spread)")
+    return HiFi(**values)
 
 
 # key in file -> (field, unit, lower bound or None, strictly positive?)
@@ -130,7 +202,11 @@ def vehicle_from_node(node: Node) -> Vehicle:
         raise node.error("", "a vehicle file is a mapping of sections "
                              f"({', '.join(_SCHEMA)})")
     values: dict[str, float] = {}
+    hifi = None
     for section, entries in doc.items():
+        if section == "hifi":
+            hifi = _hifi_from_node(node, entries)
+            continue
         if section not in _SCHEMA:
             raise node.error(section, f"unknown section '{section}'{did_you_mean(section, _SCHEMA)}")
         if not isinstance(entries, dict):
@@ -146,7 +222,7 @@ def vehicle_from_node(node: Node) -> Vehicle:
                if f not in values]
     if missing:
         raise node.error("", f"missing key(s): {', '.join(missing)}")
-    return Vehicle(**values, source=node.file)
+    return Vehicle(**values, source=node.file, hifi=hifi)
 
 
 def _convert(node: Node, path: str, raw, unit: str, bound: str):
@@ -179,7 +255,16 @@ def load_vehicle(path: str | Path | None = None) -> Vehicle:
 
 
 def vehicle_parameter_names() -> list[str]:
-    return [f.name for f in fields(Vehicle) if f.name != "source"]
+    return [f.name for f in fields(Vehicle) if f.name not in ("source", "hifi")]
 
 
-__all__ = ["Vehicle", "load_vehicle", "vehicle_from_node", "InputError"]
+def hifi_parameters(vehicle: Vehicle) -> HiFi:
+    """The vehicle's ``hifi:`` values, or those of the nominal vehicle file when it has none."""
+    if vehicle.hifi is not None:
+        return vehicle.hifi
+    nominal = load_vehicle()
+    assert nominal.hifi is not None
+    return nominal.hifi
+
+
+__all__ = ["Vehicle", "HiFi", "hifi_parameters", "load_vehicle", "vehicle_from_node", "InputError"]

@@ -29,7 +29,7 @@ FMI_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
 
 #: FMU name (model identifier) -> folder under fmus/
 MODELS = {"Plant": "plant", "Sensors": "sensors", "Controller": "controller",
-          "Scenario": "scenario"}
+          "Scenario": "scenario", "PlantHiFi": "plant_hifi"}
 
 
 class CompilerWarning(UserWarning):

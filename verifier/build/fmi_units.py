@@ -45,6 +45,12 @@ UNITS: dict[str, FmiUnit] = {u.name: u for u in (
     _u("N.m/s", kg=1, m=2, s=-3),
     _u("kg.m2", kg=1, m=2),
     _u("N.m.s/rad", kg=1, m=2, s=-1, rad=-1),
+    _u("N.m/rad", kg=1, m=2, s=-2, rad=-1),
+    _u("A", A=1),
+    _u("V", kg=1, m=2, s=-3, A=-1),
+    _u("Ohm", kg=1, m=2, s=-3, A=-2),
+    _u("H", kg=1, m=2, s=-2, A=-2),
+    _u("V.s/rad", kg=1, m=2, s=-2, A=-1, rad=-1),
     _u("s/rad", s=1, rad=-1),        # gyro sensitivity: LSB (dimensionless) per rad/s
     _u("s2/m", s=2, m=-1),           # accelerometer sensitivity: LSB per m/s^2
     FmiUnit("rad/s/sqrt(Hz)", None),

@@ -1,5 +1,6 @@
 """``verify build``: generate, compile and package the FMUs of the closed loop, and write the
-SSP of the closed loop next to them when all four are built."""
+SSPs of the closed loops next to them: ``BalancingRobot.ssp`` (Plant) and
+``BalancingRobotHiFi.ssp`` (PlantHiFi) when their FMUs are built."""
 
 from __future__ import annotations
 
@@ -39,11 +40,13 @@ def run(args) -> int:
     paths = build_fmus(vehicle, design, args.out, models=models, platforms=platforms)
     for name, path in paths.items():
         print(f"{name}: {path}")
-    if set(paths) == set(MODELS):
-        # the closed loop of the four FMUs, as the default system of `verify simulate`
-        from ..system.closed_loop import SYSTEM_NAME, closed_loop_parameters, export_ssp
-        # every parameter value (vehicle physics, sensor specs, design gains) as SSV
-        ssp = export_ssp(paths, Path(args.out) / f"{SYSTEM_NAME}.ssp",
-                         closed_loop_parameters(paths))
+    from ..system.closed_loop import SYSTEMS, closed_loop_parameters, export_ssp
+    for system, (name, plant) in SYSTEMS.items():
+        if not {plant, "Sensors", "Controller", "Scenario"} <= set(paths):
+            continue
+        # the closed loop (default: Plant, hifi: PlantHiFi), every parameter value (vehicle
+        # physics, sensor specs, design gains) as SSV
+        ssp = export_ssp(paths, Path(args.out) / f"{name}.ssp",
+                         closed_loop_parameters(paths, system), system=system)
         print(f"System: {ssp}")
     return 0

@@ -24,6 +24,7 @@ import tempfile
 from pathlib import Path
 
 SSP_NAME = "BalancingRobot.ssp"
+HIFI_SSP_NAME = "BalancingRobotHiFi.ssp"   # the same loop on PlantHiFi (system: hifi)
 CACHE_ENV = "XDG_CACHE_HOME"
 _PACKAGE = Path(__file__).resolve().parents[1]          # verifier/
 
@@ -77,12 +78,12 @@ def build_key() -> str:
     return h.hexdigest()
 
 
-def cached_ssp(root: Path | None = None) -> Path:
-    """Path of the cached closed-loop SSP, building the FMUs first if the folder for the
-    current :func:`build_key` does not exist yet."""
+def cached_ssp(root: Path | None = None, name: str = SSP_NAME) -> Path:
+    """Path of the cached closed-loop SSP (``name``: SSP_NAME or HIFI_SSP_NAME), building the
+    FMUs first if the folder for the current :func:`build_key` does not exist yet."""
     root = Path(root) if root is not None else cache_root()
     final = root / f"fmus-{build_key()[:16]}"
-    ssp = final / SSP_NAME
+    ssp = final / name
     if ssp.is_file():
         return ssp
     from ..errors import ToolError
@@ -106,10 +107,12 @@ def cached_ssp(root: Path | None = None) -> Path:
 
 
 def build_into(folder: Path) -> Path:
-    """Build the four FMUs and the closed-loop SSP, with every parameter value as SSV (as
-    ``verify build`` writes it), into ``folder``."""
+    """Build the FMUs and the closed-loop SSPs (Plant and PlantHiFi), with every parameter
+    value as SSV (as ``verify build`` writes them), into ``folder``; returns the default one."""
     from ..build import build_fmus
     from ..system.closed_loop import closed_loop_parameters, export_ssp
 
     fmus = build_fmus(out_dir=folder)
+    export_ssp(fmus, Path(folder) / HIFI_SSP_NAME, closed_loop_parameters(fmus, "hifi"),
+               system="hifi")
     return export_ssp(fmus, Path(folder) / SSP_NAME, closed_loop_parameters(fmus))

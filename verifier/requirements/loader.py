@@ -46,6 +46,9 @@ from ..yamlfile import Node, load_yaml_text
 from .schema import CHECKS, precheck_requirements, validate
 from .signals import SignalCatalog, SignalInfo, fmi_unit_to_pint
 
+#: ``system:`` names of the project's own closed loops besides the default (PlantHiFi)
+NAMED_SYSTEMS = ("hifi",)
+
 #: check keys that are times (seconds) rather than values of the signal
 _TIME_KEYS = ("lag", "within", "hold", "from", "until")
 #: check keys that are values in the signal's unit
@@ -194,7 +197,7 @@ class RequirementFile:
     csv: CsvLayout | None
     vehicle: Any                 #: None, a vehicle file path, or an override mapping
     design: dict | None          #: design input overrides (raw, with units)
-    system: str | None           #: None = default closed loop, else .ssp path
+    system: str | None           #: None = default closed loop, "hifi", else .ssp path
     text: str
     node: Node = field(repr=False)
     bound: bool = False
@@ -270,6 +273,8 @@ def requirement_file_from_text(text: str, file: str = "<requirements>") -> Requi
     system = doc.get("system")
     if system in (None, "default"):
         system = None
+    elif system in NAMED_SYSTEMS:
+        pass    # a closed loop of the project's, built by verify build or into the cache
     else:
         p = (Path(file).parent / system)
         if not p.exists():

@@ -111,8 +111,23 @@ def resolve_system(rf: RequirementFile) -> str:
     """The SSP a file runs on: its ``system``, or the default closed loop (built once here,
     in the parent process, so that worker processes do not each build the FMUs)."""
     if rf.system is not None:
-        return rf.system
+        return system_ssp(rf.system)
     return str(_master().default_ssp())
+
+
+def system_ssp(system: str) -> str:
+    """The SSP path of a file's ``system``: a path as it is, ``hifi`` the closed loop on
+    PlantHiFi (``fmus/build/BalancingRobotHiFi.ssp`` if ``verify build`` wrote it, else built
+    once into the cache folder with the default one)."""
+    from .loader import NAMED_SYSTEMS
+    if system not in NAMED_SYSTEMS:
+        return system
+    from ..build.builder import FMUS_DIR
+    from ..master.default_system import HIFI_SSP_NAME, cached_ssp
+    for candidate in (Path("fmus/build") / HIFI_SSP_NAME, FMUS_DIR / "build" / HIFI_SSP_NAME):
+        if candidate.is_file():
+            return str(candidate)
+    return str(cached_ssp(name=HIFI_SSP_NAME))
 
 
 def vehicle_and_design(rf: RequirementFile):
@@ -140,7 +155,7 @@ def simulate_scenario(rf: RequirementFile, scenario, log_path: str | None,
     kwargs: dict[str, Any] = {"log": log_path}
     params = inspect.signature(master.simulate).parameters
     if ssp is not None or rf.system is not None:
-        kwargs["ssp"] = ssp or rf.system
+        kwargs["ssp"] = ssp or system_ssp(rf.system)
     for key in ("vehicle", "design"):
         if getattr(rf, key) is not None and key not in params:
             raise InputError(f"{key} overrides are not supported by this master",

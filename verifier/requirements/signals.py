@@ -187,6 +187,13 @@ def default_catalog(system: str | Path | None = None) -> SignalCatalog:
     """Catalogue of ``system`` (an .ssp), or of the default closed loop: its built SSP when
     ``verify build`` has written it, else the modelDescription.xml texts generated from the
     same Python specs the build uses (so checking a file needs no compiler)."""
+    from .loader import NAMED_SYSTEMS
+    if system in NAMED_SYSTEMS:
+        key = f"specs-{system}"
+        if key not in _CACHE:
+            from ..system.closed_loop import system_plant
+            _CACHE[key] = catalog_from_specs(plant=system_plant(str(system)))
+        return _CACHE[key]
     if system is not None:
         return catalog_from_ssp(system)
     if DEFAULT_SSP.exists():
@@ -199,8 +206,9 @@ def default_catalog(system: str | Path | None = None) -> SignalCatalog:
 _CACHE: dict[str, SignalCatalog] = {}
 
 
-def catalog_from_specs(vehicle=None, design=None) -> SignalCatalog:
-    """Catalogue of the default closed loop from the FMU specs (no build needed)."""
+def catalog_from_specs(vehicle=None, design=None, plant: str = "Plant") -> SignalCatalog:
+    """Catalogue of the default closed loop from the FMU specs (no build needed); ``plant``:
+    the FMU model of the ``plant`` component (PlantHiFi for ``system: hifi``)."""
     try:
         from ..build.builder import model_spec, resolve_design, resolve_vehicle
         from ..build.model_description import model_description_xml
@@ -210,6 +218,7 @@ def catalog_from_specs(vehicle=None, design=None) -> SignalCatalog:
     vehicle = resolve_vehicle(vehicle)
     signals: dict[str, SignalInfo] = {}
     for instance, model in COMPONENTS.items():
+        model = plant if instance == "plant" else model
         try:
             spec = model_spec(model, vehicle, resolve_design(vehicle, design)
                               if model == "Controller" else None)

@@ -24,9 +24,13 @@ from .model import Component, Connection, Connector, Parameter, SystemStructure,
 from .ssp_write import write_ssp
 
 SYSTEM_NAME = "BalancingRobot"
+#: system name -> (SSP system name, FMU model of the ``plant`` component). ``hifi`` runs the
+#: same loop on the high-fidelity validation plant PlantHiFi (docs/hifi_plant.md).
+SYSTEMS = {"default": (SYSTEM_NAME, "Plant"), "hifi": ("BalancingRobotHiFi", "PlantHiFi")}
 #: instance name -> FMU model name (file stem)
 COMPONENTS = {"scenario": "Scenario", "plant": "Plant", "sensors": "Sensors",
               "controller": "Controller"}
+_PLANT_MODELS = {model.lower(): model for _, model in SYSTEMS.values()}
 
 _PLANT_TO_SENSORS = ("motor_angle", "motor_speed", "imu_omega", "imu_ax", "imu_az")
 _SENSORS_TO_CONTROLLER = ("encoder_counts", "gyro_raw", "accel_x_raw", "accel_z_raw")
@@ -50,6 +54,33 @@ def _instance_name(key: str) -> str:
         raise ToolError(f"unknown FMU '{key}' for the closed loop (expected "
                         f"{', '.join(COMPONENTS.values())})")
     return low
+
+
+def system_plant(system: str) -> str:
+    """FMU model of the ``plant`` component of closed loop ``system`` (a key of SYSTEMS)."""
+    if system not in SYSTEMS:
+        raise InputError(f"unknown system '{system}'{did_you_mean(system, SYSTEMS)} "
+                         f"(systems: {', '.join(SYSTEMS)})")
+    return SYSTEMS[system][1]
+
+
+def closed_loop_fmus(fmus: dict, system: str = "default") -> dict[str, Path]:
+    """Instance name -> FMU path of the closed loop ``system`` from ``fmus`` as
+    ``build_fmus`` returns them (``{"Plant": path, "PlantHiFi": path, ...}``) or by instance
+    name; the plant models the system does not use are left out."""
+    plant = system_plant(system)
+    named: dict[str, Path] = {}
+    for key, path in fmus.items():
+        stem = Path(key).stem if key.endswith(".fmu") else key
+        model = _PLANT_MODELS.get(stem.lower())
+        if model is not None:
+            if model == plant:
+                named["plant"] = Path(path)
+            continue
+        named[_instance_name(key)] = Path(path)
+    if plant != "Plant" and "plant" not in named:
+        raise ToolError(f"the {system} closed loop needs {plant}.fmu")
+    return named
 
 
 def structure_from_fmus(name: str, fmus: dict[str, Path],
@@ -127,7 +158,7 @@ def add_parameters(system: SystemStructure, parameters: dict[str, Any]) -> None:
                                              v.unit if v.type == "Real" else None)
 
 
-def closed_loop_parameters(fmus: dict[str, Path]) -> dict[str, Any]:
+def closed_loop_parameters(fmus: dict[str, Path], system: str = "default") -> dict[str, Any]:
     """Every parameter of the closed loop's FMUs with its start value, in SI:
     ``{"plant.m_b": 0.9, ..., "controller.K_1": ..., "sensors.gyro_sensitivity": ...}``.
 
@@ -138,7 +169,7 @@ def closed_loop_parameters(fmus: dict[str, Path]) -> dict[str, Any]:
     hold every parameter value of the closed loop.
     """
     out: dict[str, Any] = {}
-    named = {_instance_name(k): Path(p) for k, p in fmus.items()}
+    named = closed_loop_fmus(fmus, system)
     for inst in COMPONENTS:
         if inst not in named:
             continue
@@ -163,7 +194,7 @@ def closed_loop_parameters(fmus: dict[str, Path]) -> dict[str, Any]:
 
 def export_ssp(fmus: dict[str, Path], out_path: str | Path,
                parameters: dict[str, Any] | None = None, *, start_time: float = 0.0,
-               stop_time: float = 10.0) -> Path:
+               stop_time: float = 10.0, system: str = "default") -> Path:
     """Write the closed loop of ``fmus`` (as returned by ``verifier.build.build_fmus``:
     ``{"Plant": path, ...}``; instance names are the lower-case model names) to ``out_path``.
 
@@ -171,12 +202,13 @@ def export_ssp(fmus: dict[str, Path], out_path: str | Path,
     component (``resources/<component>.ssv``, bound by an ``ssd:ParameterBinding`` on the
     component): :func:`closed_loop_parameters` gives every parameter of the closed loop,
     :func:`verifier.scenario.scenario_parameters` of a scenario makes the package reproduce
-    that scenario in any SSP engine.
+    that scenario in any SSP engine. ``system``: ``default`` (Plant) or ``hifi`` (PlantHiFi as
+    the ``plant`` component, SSP system BalancingRobotHiFi).
     """
-    named = {_instance_name(k): Path(p) for k, p in fmus.items()}
+    named = closed_loop_fmus(fmus, system)
     ordered = {inst: named[inst] for inst in COMPONENTS if inst in named}
-    system = structure_from_fmus(SYSTEM_NAME, ordered)
-    system.start_time, system.stop_time = start_time, stop_time
+    structure = structure_from_fmus(SYSTEMS[system][0], ordered)
+    structure.start_time, structure.stop_time = start_time, stop_time
     if parameters:
-        add_parameters(system, parameters)
-    return write_ssp(system, out_path)
+        add_parameters(structure, parameters)
+    return write_ssp(structure, out_path)
