@@ -14,12 +14,16 @@ NAMES = ["Plant", "Sensors", "Controller", "Scenario", "PlantHiFi"]
 WATCH = {"Plant": ["x_t", "theta", "theta_dot", "imu_ax"],
          "Sensors": ["gyro_raw", "accel_x_raw", "accel_z_raw", "encoder_counts"],
          "Controller": ["torque_cmd", "xhat_theta"],
-         "Scenario": ["x_ref", "push_force"]}
+         "Scenario": ["x_ref", "push_force"],
+         # every effect on (the defaults): currents, slip, rotors in the play
+         "PlantHiFi": ["x_t", "theta", "yaw_rate", "motor_current_1", "slip_velocity_1",
+                       "rotor_angle_2", "imu_ax"]}
 START = {"Plant": dict(theta0=0.1, torque_cmd=0.02),
          "Sensors": dict(imu_omega=0.3, imu_az=9.0, motor_angle=1.0, motor_speed=2.0),
          "Controller": dict(encoder_counts=40, gyro_raw=500, accel_x_raw=-300),
          "Scenario": dict(setpoint_kind=2, amplitude=0.5, period=0.3, push_time=0.05,
-                          push_duration=0.02, push_amplitude=3.0)}
+                          push_duration=0.02, push_amplitude=3.0),
+         "PlantHiFi": dict(theta0=0.1, torque_cmd=0.02)}
 
 
 @pytest.fixture(scope="module")
