@@ -47,12 +47,16 @@ def packages(tmp_path_factory):
     return {"fmus": fmus, "values": values,
             "bare": export_ssp(fmus, out / "bare.ssp"),
             "full": export_ssp(fmus, out / "full.ssp", values),
-            "heavier": export_ssp(fmus, out / "heavier.ssp", heavier)}
+            "heavier": export_ssp(fmus, out / "heavier.ssp", heavier),
+            "hifi": export_ssp(fmus, out / "hifi.ssp", closed_loop_parameters(fmus, "hifi"),
+                               system="hifi")}
 
 
-def test_every_parameter_is_bound_as_ssv(packages, tmp_path):
-    fmus = packages["fmus"]
-    with zipfile.ZipFile(packages["full"]) as zf:
+@pytest.mark.parametrize("system", ["default", "hifi"])
+def test_every_parameter_is_bound_as_ssv(packages, tmp_path, system):
+    from verifier.system.closed_loop import closed_loop_fmus
+    fmus = closed_loop_fmus(packages["fmus"], system)
+    with zipfile.ZipFile(packages["full" if system == "default" else "hifi"]) as zf:
         ssd = etree.fromstring(zf.read("SystemStructure.ssd"))
         ssvs = {n: zf.read(n) for n in zf.namelist() if n.endswith(".ssv")}
     assert set(ssvs) == {f"resources/{c}.ssv" for c in
@@ -65,8 +69,7 @@ def test_every_parameter_is_bound_as_ssv(packages, tmp_path):
         binding = comp.find(f"{{{NS_SSD}}}ParameterBindings/{{{NS_SSD}}}ParameterBinding")
         assert binding.get("source") == f"resources/{comp.get('name')}.ssv"
     # the values are the modelDescription start values, every one of them
-    for model, fmu in fmus.items():
-        inst = model.lower()
+    for inst, fmu in fmus.items():
         root = etree.fromstring(ssvs[f"resources/{inst}.ssv"])
         written = {p.get("name"): next(c for c in p if isinstance(c.tag, str)).get("value")
                    for p in root.iter(f"{{{NS_SSV}}}Parameter")}
@@ -77,6 +80,10 @@ def test_every_parameter_is_bound_as_ssv(packages, tmp_path):
                 assert written[name] == text, name
             else:
                 assert float(written[name]) == float(text), name
+    if system == "hifi":
+        assert fmus["plant"].name == "PlantHiFi.fmu" and b'name="BalancingRobotHiFi"' in \
+            zipfile.ZipFile(packages["hifi"]).read("SystemStructure.ssd")
+        return
     # design gains and sensor specs are among them
     values = packages["values"]
     assert {"controller.K_1", "controller.M_4_3", "controller.Ad_2_2", "sensors.gyro_sensitivity",
