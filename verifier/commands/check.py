@@ -1,4 +1,5 @@
-"""``verify PATH... [--log RUN.mcap|RUN.csv] [--out DIR] [--jobs N]``: the main job.
+"""``verify PATH... [--log RUN.mcap|RUN.csv] [--design DESIGN.yaml] [--out DIR] [--jobs N]``:
+the main job.
 
 Each requirement file is simulated on the FMU closed loop (or evaluated on a recorded log),
 every requirement is judged with its margin, and the reports are written to
@@ -31,6 +32,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         "simulating; only with a single requirement file")
     parser.add_argument("--out", metavar="DIR", help="report folder (default: reports/<file "
                         "stem>; with several files, DIR/<file stem> plus a summary in DIR)")
+    parser.add_argument("--design", metavar="DESIGN", help="run every file with this design "
+                        "file's LQG design inputs (YAML, e.g. requirements/designs/"
+                        "validated.yaml) instead of the file's own design: block")
     parser.add_argument("--jobs", type=int, default=None, metavar="N",
                         help="parallel processes for sweep points and searches (default: all "
                         "cores)")
@@ -97,6 +101,12 @@ def run(args) -> int:
         raise InputError("--log evaluates one requirement file; got "
                          f"{len(files)}", field="--log")
     loaded = [load_requirement_file(f) for f in files]   # all inputs checked before any run
+    if args.design:
+        from dataclasses import replace
+
+        from ..design.designfile import load_design_file
+        design = load_design_file(args.design)
+        loaded = [replace(rf, design=design) for rf in loaded]
     stems = [rf.stem for rf in loaded]
     dup = {s for s in stems if stems.count(s) > 1}
     if dup:

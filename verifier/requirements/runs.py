@@ -261,14 +261,18 @@ def _worker(args):
 
 
 def _worker_run(args) -> RunOutcome:
-    (path, text), name, values, log_path, only, keep_plots, traces, ssp = args
-    rf = _LOADED.get((path, text))
+    (path, text), name, values, log_path, only, keep_plots, traces, ssp, design = args
+    key = (path, text, repr(design))
+    rf = _LOADED.get(key)
     if rf is None:  # once per process: parse and bind the text the parent loaded (which
         # need not be a file on disk, and which the file may no longer hold)
         from .loader import requirement_file_from_text
         from .signals import default_catalog
         parsed = requirement_file_from_text(text, path)
-        rf = _LOADED[(path, text)] = parsed.bind(default_catalog(parsed.system))
+        if design is not None:      # verify --design: the parent's design replaces the file's
+            from dataclasses import replace
+            parsed = replace(parsed, design=design)
+        rf = _LOADED[key] = parsed.bind(default_catalog(parsed.system))
     return run_point(rf, name, values, log_path, only=only, keep_plots=keep_plots,
                      traces=traces, ssp=ssp)
 
@@ -378,7 +382,7 @@ def run_file(rf: RequirementFile, out_dir: str | Path, *, jobs: int | None = Non
 
     def task(name, values, only=None, keep=True):
         return ((rf.path, rf.text), name, values, str(runs / f"{name}.mcap"), only, keep,
-                traces, ssp)
+                traces, ssp, rf.design)
 
     points = sweep_points(rf.sweep) if rf.sweep else []
     tasks = [task("nominal", {})]
@@ -424,7 +428,7 @@ def run_search(rf: RequirementFile, runs_dir: Path, *, jobs: int,
             name = name_of[v] = f"search-{_slug({s.parameter: text})}"
             tasks.append(((rf.path, rf.text), name, {s.parameter: text},
                           str(runs_dir / f"{name}.mcap"),
-                          s.requirements, False, (), ssp))
+                          s.requirements, False, (), ssp, rf.design))
         for v, out in zip(fresh, _run_many(tasks, jobs, None)):
             evaluations[v] = {"value": to_unit(v), "passed": out.passed, "status": out.status,
                               "margins": {r.id: r.margin for r in out.results},
