@@ -29,8 +29,8 @@ sys.path.insert(0, str(ROOT))
 
 FILES = [f"requirements/{d}{n}.yaml" for d in ("", "hifi/")
          for n in ("sine_tracking", "initial_angle", "push_recovery")]
-#: margin scale per requirement id (the requirement's own tolerance), in its unit
-SCALE = {"tracking": 0.1, "tilt-settles": 2.0, "wheel-speed": 110.0}
+#: margin scale per requirement id (its own tolerance), in its unit (cm, deg, rpm)
+SCALE = {"tracking": 10.0, "tilt-settles": 2.0, "wheel-speed": 110.0}
 #: searched inputs: name -> (default, unit text, low, high) of the factor exponent (log10)
 DEFAULTS = {
     "x_max.0": (0.01, "m"), "x_max.1": (math.radians(20.0), "rad"),

@@ -23,3 +23,12 @@ def test_build_writes_ssp_with_every_parameter_value(tmp_path):
     assert ctrl["M_3_1"].value == pytest.approx(d.M[2, 0], rel=1e-15)
     assert sens["gyro_sensitivity"].value == pytest.approx(v.gyro_sensitivity)
     assert plant["m_b"].unit == "kg"
+    # the same loop on the high-fidelity plant, with its hifi: values of the vehicle file
+    assert (tmp_path / "PlantHiFi.fmu").is_file()
+    hifi = read_ssp(tmp_path / "BalancingRobotHiFi.ssp", extract_dir=tmp_path / "y")
+    assert hifi.components["plant"].source.endswith("PlantHiFi.fmu")
+    hp = hifi.components["plant"].parameters
+    assert hp["k_e"].value == pytest.approx(v.hifi.k_e)
+    assert hp["motor1_scale"].value == pytest.approx(1 + v.hifi.motor_spread)
+    assert hifi.components["controller"].parameters["K_1"].value == pytest.approx(d.K[0],
+                                                                                 rel=1e-15)

@@ -1,4 +1,5 @@
-"""Cost of the FMUs through fmpy: one plant doStep of 1 ms, and one closed-loop macro step.
+"""Cost of the FMUs through fmpy: one plant doStep of 1 ms (Plant, and PlantHiFi with every
+effect on), and one closed-loop macro step.
 
 Run ``python -m verifier.build.benchmark [--fmus DIR] [--steps N]``. Prints wall-clock costs;
 it is a measurement, not a test (timings depend on the machine).
@@ -8,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import shutil
+import statistics
 import tempfile
 import time
 from pathlib import Path
@@ -40,19 +42,42 @@ class _Slave:
         shutil.rmtree(self.dir, ignore_errors=True)
 
 
+ROUNDS = 5
+
+
 def _per_call(fn, n: int) -> float:
-    start = time.perf_counter()
+    """CPU seconds per call of ``fn`` (process time: other load on the machine is not
+    counted)."""
+    start = time.process_time()
     for k in range(n):
         fn(k)
-    return (time.perf_counter() - start) / n
+    return (time.process_time() - start) / n
 
 
 def benchmark(fmus: dict[str, Path], steps: int = 5000, h: float = 1e-3) -> dict[str, float]:
     """Seconds per plant doStep(h) and per Gauss-Seidel macro step of plant, sensors and
     controller with their connections copied through fmpy's getters and setters."""
+    # Plant and PlantHiFi (every effect on: its defaults) stand upright at rest, the same
+    # work for both; CPU time, median of alternating rounds (the machine may be shared)
     plant = _Slave(fmus["Plant"], "plant")
-    plant_step = _per_call(lambda k: plant.fmu.doStep(k * h, h), steps)
+    hifi = _Slave(fmus["PlantHiFi"], "hifi") if "PlantHiFi" in fmus else None
+    plant_times, hifi_times, done = [], [], [0, 0]
+    per_round = max(steps // ROUNDS, 1)
+
+    def stepper(slave, i):
+        def step(k):
+            slave.fmu.doStep(done[i] * h, h)
+            done[i] += 1
+        return step
+    for _ in range(ROUNDS):
+        plant_times.append(_per_call(stepper(plant, 0), per_round))
+        if hifi is not None:
+            hifi_times.append(_per_call(stepper(hifi, 1), per_round))
+    plant_step = statistics.median(plant_times)
+    hifi_step = statistics.median(hifi_times) if hifi is not None else None
     plant.close()
+    if hifi is not None:
+        hifi.close()
 
     plant, sensors, controller = (_Slave(fmus[n], n.lower())
                                   for n in ("Plant", "Sensors", "Controller"))
@@ -74,7 +99,7 @@ def benchmark(fmus: dict[str, Path], steps: int = 5000, h: float = 1e-3) -> dict
     macro_step = _per_call(macro, steps)
     for s in (plant, sensors, controller):
         s.close()
-    return {"plant_doStep": plant_step, "macro_step": macro_step}
+    return {"plant_doStep": plant_step, "macro_step": macro_step, "hifi_doStep": hifi_step}
 
 
 def main(argv=None) -> int:
@@ -85,16 +110,21 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     tmp = None
     if args.fmus:
-        fmus = {n: Path(args.fmus) / f"{n}.fmu" for n in ("Plant", "Sensors", "Controller")}
+        fmus = {n: Path(args.fmus) / f"{n}.fmu"
+                for n in ("Plant", "Sensors", "Controller", "PlantHiFi")}
     else:
         tmp = tempfile.mkdtemp(prefix="fmu-bench-")
-        fmus = build_fmus(out_dir=tmp, models=["Plant", "Sensors", "Controller"])
+        fmus = build_fmus(out_dir=tmp, models=["Plant", "Sensors", "Controller", "PlantHiFi"])
     try:
         r = benchmark(fmus, args.steps)
     finally:
         if tmp:
             shutil.rmtree(tmp, ignore_errors=True)
-    print(f"plant doStep of 1 ms (10 RK4 sub-steps): {r['plant_doStep'] * 1e6:8.1f} us")
+    print(f"CPU time, median of {ROUNDS} alternating rounds:")
+    print(f"Plant doStep of 1 ms (10 RK4 sub-steps): {r['plant_doStep'] * 1e6:8.1f} us")
+    if r["hifi_doStep"] is not None:
+        print(f"PlantHiFi doStep of 1 ms (every effect on, 10 RK4 sub-steps): "
+              f"{r['hifi_doStep'] * 1e6:8.1f} us (target <= 20 us)")
     print(f"3-FMU macro step (plant, sensors, controller, connections via fmpy): "
           f"{r['macro_step'] * 1e6:8.1f} us")
     print(f"real-time factor of the closed loop at 1 ms: {1e-3 / r['macro_step']:.0f}x")
