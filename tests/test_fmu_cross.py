@@ -309,3 +309,19 @@ def test_multi_platform_rebuild_is_byte_identical(cross):
     path, _, out = cross
     again = build_fmus(out_dir=out / "b", models=["Scenario"], platforms="win64,darwin64,linux64")
     assert again["Scenario"].read_bytes() == path.read_bytes()
+
+
+@needs_zig
+def test_plant_hifi_cross_binaries_use_only_the_system_runtime(tmp_path):
+    """PlantHiFi's maths (exp, tanh, memcpy) links against the platform's own C runtime."""
+    path = build_fmus(out_dir=tmp_path, models=["PlantHiFi"], platforms="all")["PlantHiFi"]
+    with zipfile.ZipFile(path) as zf:
+        dll = zf.read("binaries/win64/PlantHiFi.dll")
+        dylib = zf.read("binaries/darwin64/PlantHiFi.dylib")
+    pe = parse_pe(dll)
+    assert set(pe["exports"]) == FMI2_CS_FUNCTIONS
+    assert pe["imports"] and all(SYSTEM_DLL.fullmatch(d) for d in pe["imports"]), pe["imports"]
+    for cpu, offset, align, thin in parse_fat(dylib):
+        m = parse_macho(thin)
+        assert m["dylibs"] == ["/usr/lib/libSystem.B.dylib"]
+        assert {n[1:] for n in m["exports"] if n.startswith("_fmi2")} == FMI2_CS_FUNCTIONS

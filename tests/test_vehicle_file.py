@@ -48,6 +48,15 @@ BAD = [
     ("negative mass", "mass: 0.064 kg", "mass: -0.064 kg", "wheel.mass", "must not be negative"),
     ("unknown unit", "gravity: 9.81 m/s^2", "gravity: 9.81 blorps/s^2", "environment.gravity",
      "unit"),
+    # the hifi: section of the validation plant
+    ("hifi wrong dimension", "supply_voltage: 6 V", "supply_voltage: 6 A", "hifi.supply_voltage",
+     "wrong dimension"),
+    ("hifi unknown key", "backlash: 1 deg", "backlsh: 1 deg", "hifi.backlsh",
+     "did you mean 'backlash'"),
+    ("hifi sliding above sticking", "mu_dynamic: 0.7", "mu_dynamic: 1.2", "hifi.mu_dynamic",
+     "must not exceed mu_static"),
+    ("hifi negative", "rotor_inertia: 1.0e-7 kg*m^2", "rotor_inertia: -1.0e-7 kg*m^2",
+     "hifi.rotor_inertia", "must not be negative"),
 ]
 
 
@@ -83,3 +92,19 @@ def test_cli_bad_vehicle_exit_2_one_line_no_traceback(tmp_path):
     assert len(lines) == 1, proc.stderr
     assert f"{path}:{_line_of(text, 'mass: -0.5 kg')}: chassis.mass: must be positive" in lines[0]
     assert "Traceback" not in proc.stderr
+
+
+def test_hifi_section_values_and_optional(tmp_path, vehicle):
+    hf = vehicle.hifi
+    assert hf.supply_voltage == 6.0 and hf.resistance == 37.49
+    assert hf.backlash == pytest.approx(math.radians(1.0))
+    assert hf.inductance == pytest.approx(1.5e-3)
+    # a vehicle file without hifi: is valid (PlantHiFi then takes the nominal section's values)
+    from verifier.vehicle import hifi_parameters
+    text = NOMINAL[:NOMINAL.index("# High-fidelity validation plant")]
+    v = load_vehicle(_write(tmp_path, text, "plain.yaml"))
+    assert v.hifi is None and hifi_parameters(v) == hf
+    # a section without one of its keys names it
+    with pytest.raises(InputError, match="hifi.gear_damping"):
+        load_vehicle(_write(tmp_path, NOMINAL.replace("  gear_damping: 0.02 N*m*s/rad", ""),
+                            "short.yaml"))
