@@ -1,9 +1,16 @@
 # yaml-language-server: $schema=../../verifier/requirements/schema.json
-# Section VII, Fig 16 of the paper: "The maximum angle at which the controller can
-# stabilize the vehicle is approximately 30°".
+# requirements/initial_angle.yaml (the same scenario, checks, sweep and search) on the high-fidelity
+# validation plant PlantHiFi in place of Plant: the paper's validation stage (section VIII),
+# docs/hifi_plant.md.
 id: initial_angle_hifi
 title: Recovery from an initial tilt, on the high-fidelity plant
 source: paper §VII, Fig 16; validation stage of §VIII
+expect: fail
+reason: >-
+  Validation finding (README, "High-fidelity validation plant"): with the paper's LQG the
+  vehicle falls on PlantHiFi. Its voltage-driven DC motors lose their torque towards the
+  110 rpm no-load speed, which the paper's scenarios approach; the full-state LQR falls too,
+  and no design tried passes.
 description: >-
   The vehicle starts at rest, tilted by theta0, with the LQG controller (sensor models and
   noise included) and a zero position setpoint. It must not fall, bring the tilt back inside

@@ -1,20 +1,16 @@
 # yaml-language-server: $schema=../../verifier/requirements/schema.json
-# Section VII, Fig 17 of the paper: "The maximum stabilizable thrust force is about 4N",
-# for "impulsive thrust forces on the vehicle center of mass".
-#
-# Pulse duration: 0.1 s. The paper does not give the duration of the Fig 17 pulses. It calls
-# them "impulsive", unlike the pushes of Fig 8 (§IV-B) and Fig 10 (§V-B), which it describes
-# as "10 N ... for 0.5 s"; an impulsive push is short against the closed-loop dynamics, whose
-# fastest mechanical modes (LQR poles -10.6 and -3.9 1/s, §V-B) have time constants of
-# 0.1-0.26 s, so the pulse is 0.1 s, a rectangle at the centre of mass. The duration matters:
-# with the same requirements this model survives at most 5.08 N for 0.1 s, 2.97 N for 0.2 s
-# and 1.80 N for 0.5 s (searches at 0.1 N resolution, nominal vehicle and design, seed 1; in
-# all three the first requirement to fail is the 110 rpm limit at the gearbox output). So the
-# paper's "about 4 N" is only comparable for a short pulse; a 0.5 s, 4 N push makes the
-# vehicle fall.
+# requirements/push_recovery.yaml (the same scenario, checks, sweep and search) on the high-fidelity
+# validation plant PlantHiFi in place of Plant: the paper's validation stage (section VIII),
+# docs/hifi_plant.md.
 id: push_recovery_hifi
 title: Recovery from a push at the centre of mass, on the high-fidelity plant
 source: paper §VII, Fig 17; validation stage of §VIII
+expect: fail
+reason: >-
+  Validation finding (README, "High-fidelity validation plant"): with the paper's LQG the
+  vehicle falls on PlantHiFi. Its voltage-driven DC motors lose their torque towards the
+  110 rpm no-load speed, which the paper's scenarios approach; the full-state LQR falls too,
+  and no design tried passes.
 description: >-
   The vehicle stands at rest with the LQG controller (sensor models and noise included) and
   a zero position setpoint; at t = 1 s a horizontal force pulse of 0.1 s acts at the chassis

@@ -1,8 +1,16 @@
 # yaml-language-server: $schema=../../verifier/requirements/schema.json
-# Section II of the paper: the objective of the design.
+# requirements/sine_tracking.yaml (the same scenario, checks, sweep and search) on the high-fidelity
+# validation plant PlantHiFi in place of Plant: the paper's validation stage (section VIII),
+# docs/hifi_plant.md.
 id: sine_tracking_hifi
 title: Sinusoidal position setpoint, 0.5 m amplitude, 15 s period, on the high-fidelity plant
 source: paper §II; validation stage of §VIII
+expect: fail
+reason: >-
+  Validation finding (README, "High-fidelity validation plant"): with the paper's LQG the
+  vehicle falls on PlantHiFi. Its voltage-driven DC motors lose their torque towards the
+  110 rpm no-load speed, which the paper's scenarios approach; the full-state LQR falls too,
+  and no design tried passes.
 description: >-
   The controller must let the vehicle follow a sinusoidal position setpoint with an
   amplitude of half a metre and a period of 15 s, remaining stable along the entire path;
