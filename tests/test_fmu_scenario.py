@@ -72,3 +72,40 @@ def test_bad_parameters_are_reported(scenario_fmu, params, message):
     assert inst.status_of("fmi2ExitInitializationMode") == FMI2_ERROR
     assert any(message in m for m in inst.errors())
     inst.slave.freeInstance()
+
+
+def _count_on_grid(start: str, duration: str, step: str, n: int) -> int:
+    """Grid points k h (k < n) in [start, start + duration), in exact decimal arithmetic."""
+    from fractions import Fraction
+    a, d, h = Fraction(start), Fraction(duration), Fraction(step)
+    return sum(1 for k in range(n) if a <= k * h < a + d)
+
+
+@pytest.mark.parametrize("duration", ["0.1", "0.05", "0.0125"])
+def test_push_lasts_its_duration_on_the_grid_at_every_start_time(scenario_fmu, duration):
+    """A push on the 1 ms grid is on for exactly duration/h points at every start time, in the
+    FMU stepped as the master steps it (t_k = k h, the FMU time t_k + h) and in the Python
+    Push.value at the same t_k - the two give the same pulse point for point. The truth is
+    exact decimal arithmetic. (Before, 1.099 + 0.001 < 1.1 added a 101st step at 1 s.)"""
+    from verifier.scenario import Push
+    h, n = 1e-3, 0
+    rng = np.random.default_rng(12)
+    starts = sorted({f"{k * 1e-3:.3f}" for k in
+                     [1000, 5000, 1, 999, 2047, *rng.integers(0, 9000, 40)]})
+    for start in starts:
+        n = int(round((float(start) + float(duration)) / h)) + 5
+        inst = Instance(scenario_fmu, "scenario")
+        try:
+            inst.init(push_time=float(start), push_duration=float(duration), push_amplitude=4.0)
+            force = [inst.get("push_force")]
+            for k in range(n - 1):
+                inst.slave.doStep(currentCommunicationPoint=k * h, communicationStepSize=h)
+                force.append(inst.get("push_force"))
+        finally:
+            inst.close()
+        force = np.array(force)
+        expected = _count_on_grid(start, duration, "0.001", n)
+        assert expected == int(np.ceil(float(duration) / h - 1e-9))
+        assert np.count_nonzero(force) == expected, f"push at {start} s"
+        py = Push(time=float(start), force=4.0, duration=float(duration)).value(np.arange(n) * h)
+        np.testing.assert_array_equal(force, py, err_msg=f"push at {start} s")

@@ -93,10 +93,17 @@ class Setpoint:
         return float(out) if out.ndim == 0 else out
 
 
+#: relative tolerance of the push pulse's ends (fmus/scenario/model.c, PULSE_TOL)
+PULSE_TOLERANCE = 1e-9
+
+
 @dataclass(frozen=True)
 class Push:
     """Rectangular horizontal force pulse at the chassis centre of mass: ``force`` [N] on
-    ``time <= t < time + duration`` [s]."""
+    ``time <= t < time + duration`` [s] on the communication grid, both ends compared with a
+    tolerance of :data:`PULSE_TOLERANCE` (1 s + |t|), so that a time that misses a grid point
+    by rounding counts as that point - the Scenario FMU's definition, exactly (a 0.1 s push
+    with 1 ms steps is on for 100 steps at any start time)."""
 
     time: float
     force: float
@@ -104,7 +111,9 @@ class Push:
 
     def value(self, t):
         t = np.asarray(t, dtype=float)
-        out = np.where((t >= self.time) & (t < self.time + self.duration), self.force, 0.0)
+        tol = PULSE_TOLERANCE * (1.0 + np.abs(t))
+        on = (t >= self.time - tol) & (t < self.time + self.duration - tol)
+        out = np.where(on, self.force, 0.0)
         return float(out) if out.ndim == 0 else out
 
 

@@ -34,12 +34,24 @@ static double setpoint(const ModelVariables *p, double t)
     }
 }
 
+/* The push is on for push_time <= t < push_time + push_duration on the communication grid:
+ * the FMU time is t_k + h, which can miss a grid point by rounding (1.099 + 0.001 =
+ * 1.0999999999999999 < 1.1 would add a 101st step to a 0.1 s push at 1 s), so both ends are
+ * compared with a tolerance of PULSE_TOL (1 s + |t|), far below any communication step.
+ * verifier.scenario.Push.value uses the same definition. */
+#define PULSE_TOL 1e-9
+
+static int push_on(const ModelVariables *p, double t)
+{
+    const double tol = PULSE_TOL * (1.0 + fabs(t));
+    return t >= p->push_time - tol && t < p->push_time + p->push_duration - tol;
+}
+
 static void evaluate(ModelInstance *m, double t)
 {
     ModelVariables *p = &m->v;
     p->x_ref = setpoint(p, t);
-    p->push_force = (t >= p->push_time && t < p->push_time + p->push_duration)
-                    ? p->push_amplitude : 0.0;
+    p->push_force = push_on(p, t) ? p->push_amplitude : 0.0;
 }
 
 fmi2Status model_init(ModelInstance *m)

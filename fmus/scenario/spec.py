@@ -7,7 +7,9 @@
     3 ramp      x_ref = initial + slope max(0, t - ramp_start)
     4 table     linear interpolation of (table_t_i, table_x_i), i = 1..table_n (<= 64, times
                 non-decreasing), held beyond the ends
-Push: push_force = push_amplitude for push_time <= t < push_time + push_duration, else 0.
+Push: push_force = push_amplitude for push_time <= t < push_time + push_duration, else 0, both
+ends compared with a tolerance of 1e-9 (1 s + |t|) so that rounding of t + h does not move
+them off the communication grid (verifier.scenario.Push.value: the same definition).
 Outputs are evaluated at the FMU's current time (t0 after initialisation, t + h after a step).
 """
 
