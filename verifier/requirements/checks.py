@@ -52,43 +52,63 @@ class CheckResult:
 # range minimum / maximum queries (sparse tables)
 
 
-class RangeExtrema:
-    """Minimum and maximum of ``v[lo:hi]`` for many half-open index ranges at once.
+def range_extrema(values, lo, hi, *, maximum: bool = True):
+    """Minimum and maximum of ``values[lo:hi]`` for many half-open index ranges at once
+    (``maximum=False``: the maxima are not computed and returned as None).
 
-    A sparse table: level k holds the extrema of every run of 2**k samples, so any range
-    is the union of two overlapping runs. Building costs O(n log n); each query O(1),
-    vectorised over arrays of ranges. Empty ranges give (+inf, -inf).
+    The sparse-table method, one level at a time: level k holds the extrema of every run of
+    2**k samples, and the ranges whose length is in [2**k, 2**(k+1)) are answered from that
+    level (the union of two overlapping runs) before it is replaced by the next. So memory
+    stays linear - the signal, one level per extremum and the query arrays - instead of
+    the n log n of a full table (340-440 MiB at 10**6 samples); time is O(n log n) for
+    building and O(1) per range, vectorised. Empty ranges give (+inf, -inf).
     """
+    v = np.asarray(values, dtype=float)
+    n = len(v)
+    lo = np.asarray(lo, dtype=np.int64)
+    hi = np.asarray(hi, dtype=np.int64)
+    length = hi - lo
+    out_min = np.full(lo.shape, np.inf)
+    out_max = np.full(lo.shape, -np.inf) if maximum else None
+    live = length > 0
+    if not n or not live.any():
+        return out_min, out_max
+    k = np.zeros(lo.shape, dtype=np.int64)
+    # bit length - 1 of the length, exactly (integers, no float log2)
+    ln = np.where(live, length, 1)
+    while True:
+        more = ln >= (np.int64(2) << k)
+        if not more.any():
+            break
+        k += more
+    cur_min = v.copy()
+    cur_max = v.copy() if maximum else None
+    for level in range(int(k[live].max()) + 1):
+        span = 1 << level
+        if level:
+            half, m = span >> 1, n - span + 1
+            np.minimum(cur_min[:m], cur_min[half:half + m], out=cur_min[:m])
+            if maximum:
+                np.maximum(cur_max[:m], cur_max[half:half + m], out=cur_max[:m])
+        sel = np.nonzero(live & (k == level))[0]
+        if len(sel):
+            a, b = lo[sel], hi[sel] - span
+            out_min[sel] = np.minimum(cur_min[a], cur_min[b])
+            if maximum:
+                out_max[sel] = np.maximum(cur_max[a], cur_max[b])
+    return out_min, out_max
+
+
+class RangeExtrema:
+    """``RangeExtrema(v).query(lo, hi)``: :func:`range_extrema` of ``v`` (kept for callers
+    that query one signal several times; nothing is precomputed, memory stays linear)."""
 
     def __init__(self, values: np.ndarray):
-        v = np.asarray(values, dtype=float)
-        n = len(v)
-        self.n = n
-        levels = max(1, int(np.floor(np.log2(n))) + 1) if n else 1
-        self._min = np.full((levels, max(n, 1)), np.inf)
-        self._max = np.full((levels, max(n, 1)), -np.inf)
-        if n:
-            self._min[0, :n] = v
-            self._max[0, :n] = v
-        span = 1
-        for k in range(1, levels):
-            m = n - 2 * span + 1  # number of runs of length 2*span
-            self._min[k, :m] = np.minimum(self._min[k - 1, :m], self._min[k - 1, span:span + m])
-            self._max[k, :m] = np.maximum(self._max[k - 1, :m], self._max[k - 1, span:span + m])
-            span *= 2
+        self.values = np.asarray(values, dtype=float)
+        self.n = len(self.values)
 
     def query(self, lo, hi):
-        lo = np.asarray(lo, dtype=np.int64)
-        hi = np.asarray(hi, dtype=np.int64)
-        length = hi - lo
-        empty = length <= 0
-        safe = np.where(empty, 1, length)
-        k = np.floor(np.log2(safe)).astype(np.int64)
-        lo_s = np.where(empty, 0, lo)
-        hi_s = np.where(empty, 1, hi) - (np.int64(1) << k)
-        vmin = np.minimum(self._min[k, lo_s], self._min[k, hi_s])
-        vmax = np.maximum(self._max[k, lo_s], self._max[k, hi_s])
-        return np.where(empty, np.inf, vmin), np.where(empty, -np.inf, vmax)
+        return range_extrema(self.values, lo, hi)
 
 
 # --------------------------------------------------------------------------------------
@@ -96,6 +116,8 @@ class RangeExtrema:
 
 
 def _window_mask(t: np.ndarray, start: float | None, stop: float | None) -> np.ndarray:
+    if start is not None and stop is not None and start > stop + _EDGE:
+        raise ValueError(f"the window starts at {start:g} s, after its end at {stop:g} s")
     mask = np.ones(len(t), dtype=bool)
     if start is not None:
         mask &= t >= start - _EDGE
@@ -113,6 +135,30 @@ def _as_arrays(t, y):
     if len(t) > 1 and np.any(np.diff(t) <= 0):
         raise ValueError("sample times must be strictly increasing")
     return t, y
+
+
+def _uncovered(t: np.ndarray, start, stop) -> str:
+    """Why the samples do not cover the window [start, stop] ("" when they do)."""
+    if not len(t):
+        return "there are no samples"
+    if stop is not None and t[-1] < stop - _EDGE:
+        return f"the data end at t = {t[-1]:.6g} s, before the window's end at {stop:g} s"
+    if start is not None and t[0] > start + _EDGE:
+        return f"the data begin at t = {t[0]:.6g} s, after the window's start at {start:g} s"
+    return ""
+
+
+def _on_partial_data(res: CheckResult, why: str) -> CheckResult:
+    """A bound that holds on data not covering the window proves nothing: no verdict of
+    pass and no margin (the margin on the data there is kept in ``details``). A violation
+    found on them is a measured failure and keeps its margin."""
+    if not why:
+        return res
+    res.details["partial_margin"] = res.margin
+    res.message = f"{why}; on the data there: {res.message}"
+    if res.passed:
+        res.passed, res.margin = False, None
+    return res
 
 
 def _empty(name: str, start, stop) -> CheckResult:
@@ -147,7 +193,7 @@ def tracking_distance(t, y, t_ref, r, lag: float):
     rb = np.interp(b, t_ref, r)
     lo = np.searchsorted(t_ref, a, side="right")
     hi = np.searchsorted(t_ref, b, side="left")
-    inner_min, inner_max = RangeExtrema(r).query(lo, hi)
+    inner_min, inner_max = range_extrema(r, lo, hi)
     gmin = np.minimum(np.minimum(ra, rb), inner_min)
     gmax = np.maximum(np.maximum(ra, rb), inner_max)
     d = np.maximum(0.0, np.maximum(gmin - y, y - gmax))
@@ -242,8 +288,9 @@ def always(t, y, *, below=None, above=None, target=None, band=None, absolute=Fal
     msg = f"worst {what} {v[i]:.6g} at t = {tw[i]:.4f} s"
     plot = {"t": tw, "y": v, "lower": np.full(tw.shape, lower, dtype=float),
             "upper": np.full(tw.shape, upper, dtype=float), "abs": bool(absolute)}
-    return CheckResult(bool(margin >= 0), margin, float(tw[i]), msg, plot,
-                       {"worst_value": float(v[i])})
+    res = CheckResult(bool(margin >= 0), margin, float(tw[i]), msg, plot,
+                      {"worst_value": float(v[i])})
+    return _on_partial_data(res, _uncovered(t, start, stop))
 
 
 def never(t, y, *, above=None, below=None, absolute=False, start=None, stop=None) -> CheckResult:
@@ -273,8 +320,10 @@ def settles(t, y, *, within: float, hold: float | None = None, below=None, above
     min over samples in [t*, t* + hold] of the signed distance to the region's edge.
     So a pass's margin says how deep inside the band the best interval stays, a failure's
     how far the best attempt is from the band. A candidate whose hold interval runs past
-    the end of the data cannot be confirmed and does not count. ``details`` also gives the
-    settling time (first t* whose interval stays inside), in seconds.
+    the end of the window (``stop``) or of the data cannot be confirmed and does not count;
+    one that ends before them counts whatever the sample times (its samples are all known).
+    ``details`` also gives the settling time (first t* whose interval stays inside), in
+    seconds.
     """
     t, y = _as_arrays(t, y)
     if within < 0 or (hold is not None and hold < 0):
@@ -296,8 +345,11 @@ def settles(t, y, *, within: float, hold: float | None = None, below=None, above
         ok = np.ones(len(cand), dtype=bool)
     else:
         ends = np.searchsorted(tw, tw[cand] + hold + _EDGE, side="right")
-        ok = tw[cand] + hold <= tw[-1] + _EDGE
-        h, _ = RangeExtrema(rho).query(cand, ends)
+        # the hold must fit before the end of what is known: the window's end, or the
+        # data's end if they stop earlier (not the last sample inside the window)
+        known = t[-1] if stop is None else min(stop, t[-1])
+        ok = tw[cand] + hold <= known + _EDGE
+        h, _ = range_extrema(rho, cand, ends, maximum=False)
         h = np.where(ok, h, -np.inf)
     if len(cand) == 0 or not np.any(ok):
         return CheckResult(False, None, None,

@@ -135,6 +135,8 @@ def evaluate_requirement(req: Requirement, signals: dict, events=(), *, start: f
     if t_end < t_until - 0.5 * step:
         # the data stop short of the window: the requirement cannot be shown to hold there
         why = f" ({status})" if status and status != "ok" else ""
+        if margin is None and res.details.get("partial_margin") is not None:
+            margin = req.margin_in_unit(res.details["partial_margin"])
         if req.check != "no_event" or res.passed:
             before = "" if margin is None else (
                 f"; on the data before: margin {margin:+.4g} {req.unit}"
