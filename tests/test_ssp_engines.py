@@ -23,9 +23,10 @@ the two engines agree to the CSV's last digit over the whole 10 s, noise include
 1. a row labelled t holds the values *after* the step from t, i.e. at t + h (ours: at t);
 2. connector values start at 0.0, not at the initialized outputs: the first step runs with all
    inputs zero (e.g. the sensors see imu_az = 0 instead of g);
-3. time is accumulated (t += h): after 4000 steps of 1 ms it is 3.9999999999996705, so an
-   edge at exactly t = 4 s (a push) takes effect one step later than in our master, which
-   computes t_k = t0 + k h;
+3. time is accumulated (t += h): after 4000 steps of 1 ms it is 3.9999999999996705, where
+   our master computes t_k = t0 + k h; the Scenario FMU compares the push's ends with a
+   tolerance far below a step, so a push at exactly t = 4 s still starts at the same
+   communication point in both (before, it started one step later in fmpy);
 4. the loop runs while t < stopTime, hence one step more here (10001 steps for 10 s);
 5. the SSD's parameter bindings are not applied (only a parameter_set argument), which the
    compiled-in start values make irrelevant.
@@ -156,12 +157,12 @@ def test_fmpy_ssp_time_alignment(tmp_path):
                  "scenario.x_ref", "sensors.encoder_counts"):
         np.testing.assert_array_equal(fm[name][:n].astype(float),
                                       ours[name].values[1:n + 1].astype(float), err_msg=name)
-    # 3. the push starts one step later in fmpy
+    # 3. accumulated time does not move the push: it starts at the same point, 4 s
     first_fm = int(np.nonzero(fm["scenario.push_force"])[0][0])
     first_ours = int(np.nonzero(ours["scenario.push_force"].values)[0][0])
     assert ours["scenario.push_force"].t[first_ours] == 4.0
-    assert first_fm == first_ours  # row label k holds the value at k + 1 ...
-    assert t[first_fm] + 1e-3 > 4.0005  # ... so the push is active from ~4.001 s
+    assert first_fm + 1 == first_ours  # row label k holds the value at k + 1 ...
+    assert t[first_fm] + 1e-3 == pytest.approx(4.0, abs=1e-9)  # ... the value at 4 s
     # 2. first step with zero inputs: the sensors saw imu_az = 0, not g
     g_counts = ours["sensors.accel_z_raw"].values[1]
     assert g_counts > 10000 and fm["sensors.accel_z_raw"][0] == 0
