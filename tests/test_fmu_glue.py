@@ -124,7 +124,7 @@ def test_calls_in_the_wrong_state_return_error_with_a_message(fmus):
     assert inst.status_of("fmi2Terminate") == FMI2_ERROR
     # after an error only reset/free/getters: a later step is refused too
     assert inst.status_of("fmi2EnterInitializationMode") == FMI2_ERROR
-    assert "state error" in inst.errors()[-1]
+    assert "state terminated" in inst.errors()[-1]
     inst.slave.reset()
     inst.init(theta0=0.2)
     assert inst.get("theta") == 0.2

@@ -3,8 +3,12 @@
  * Rules the code follows (and the tests check):
  *  - every function first checks the instance pointer and that it is allowed in the current
  *    state; a violation returns fmi2Error with a logger message naming the expected states;
- *  - any fmi2Error puts the instance into the error state (FMI 2.0, 2.1.3: the simulation
- *    cannot continue except through fmi2SetFMUstate, fmi2Reset or fmi2FreeInstance);
+ *  - one place, settle(), merges a call's status and moves the state machine (the shape of
+ *    the Reference FMUs' CALL macro): Discard from a step -> stepFailed, time not advanced
+ *    (unless the model asked to end the simulation, having completed the step); Error ->
+ *    terminated (FMI 2.0, 2.1.3: the instance cannot continue; getters, the FMU state
+ *    functions, fmi2Reset and fmi2FreeInstance remain); Fatal -> fatal (only
+ *    fmi2FreeInstance);
  *  - the status returned by one call only escalates (OK < Warning < Discard < Error < Fatal);
  *  - no global mutable data: several instances can live in one process;
  *  - memory comes from the importer's allocateMemory/freeMemory callbacks.
@@ -22,27 +26,27 @@
 
 #define FMU_GLUE_MAGIC 0x32554D46u     /* "FMU2" */
 #define SNAPSHOT_MAGIC 0x50414E53u     /* "SNAP" */
-#define SNAPSHOT_VERSION 1u
+#define SNAPSHOT_VERSION 2u
 #define GUID_CAPACITY 48
 
 enum { LOG_ERROR = 0, LOG_WARNING = 1, LOG_DISCARD = 2, LOG_CALLS = 3 };
 
 #define LIVE_STATES (ST_INSTANTIATED | ST_INIT_MODE | ST_STEP_COMPLETE | ST_STEP_FAILED | \
-                     ST_TERMINATED | ST_ERROR)
+                     ST_TERMINATED)
 #define MASK_SET_DEBUG_LOGGING LIVE_STATES
 #define MASK_SETUP_EXPERIMENT ST_INSTANTIATED
 #define MASK_ENTER_INIT ST_INSTANTIATED
 #define MASK_EXIT_INIT ST_INIT_MODE
 #define MASK_TERMINATE (ST_STEP_COMPLETE | ST_STEP_FAILED)
 #define MASK_RESET LIVE_STATES
-#define MASK_GET (ST_INIT_MODE | ST_STEP_COMPLETE | ST_STEP_FAILED | ST_TERMINATED | ST_ERROR)
+#define MASK_GET (ST_INIT_MODE | ST_STEP_COMPLETE | ST_STEP_FAILED | ST_TERMINATED)
 #define MASK_SET (ST_INSTANTIATED | ST_INIT_MODE | ST_STEP_COMPLETE)
 #define MASK_GET_FMU_STATE LIVE_STATES
 #define MASK_SET_FMU_STATE LIVE_STATES
 #define MASK_DO_STEP ST_STEP_COMPLETE
-#define MASK_STATUS (ST_STEP_COMPLETE | ST_STEP_FAILED | ST_TERMINATED | ST_ERROR)
+#define MASK_STATUS (ST_STEP_COMPLETE | ST_STEP_FAILED | ST_TERMINATED)
 #define MASK_DERIVATIVES (ST_INSTANTIATED | ST_INIT_MODE | ST_STEP_COMPLETE | ST_STEP_FAILED | \
-                          ST_TERMINATED | ST_ERROR)
+                          ST_TERMINATED)
 
 /* The FMU state: a flat copy of everything that defines the instance's future behaviour.
  * Plain data only, so a copy, a serialised byte string and a restore are all memcpy. */
@@ -54,6 +58,7 @@ typedef struct {
     char guid[GUID_CAPACITY];
     int32_t stop_time_defined;
     int32_t dirty;
+    int32_t terminated;
     fmi2Real start_time;
     fmi2Real stop_time;
     fmi2Real time;
@@ -70,7 +75,6 @@ static const char *state_name(GlueState s)
     case ST_STEP_COMPLETE: return "stepComplete";
     case ST_STEP_FAILED: return "stepFailed";
     case ST_TERMINATED: return "terminated";
-    case ST_ERROR: return "error";
     case ST_FATAL: return "fatal";
     }
     return "unknown";
@@ -79,7 +83,7 @@ static const char *state_name(GlueState s)
 static void mask_names(int mask, char *buf, size_t n)
 {
     static const GlueState all[] = {ST_INSTANTIATED, ST_INIT_MODE, ST_STEP_COMPLETE,
-                                    ST_STEP_FAILED, ST_TERMINATED, ST_ERROR};
+                                    ST_STEP_FAILED, ST_TERMINATED, ST_FATAL};
     size_t i;
     buf[0] = '\0';
     for (i = 0; i < sizeof all / sizeof all[0]; i++) {
@@ -145,17 +149,46 @@ static void log_call(ModelInstance *m, const char *fmt, ...)
     va_end(ap);
 }
 
-/* Log an error of function fn and enter the error state. */
-static fmi2Status fail(ModelInstance *m, const char *fn, const char *fmt, ...)
+/* The one place where a call's status moves the state machine. `stepping`: the status is
+ * that of fmi2DoStep (Discard means stepFailed there; elsewhere Discard changes nothing).
+ * Fatal is final; Error ends the instance's simulation (terminated). */
+static fmi2Status settle(ModelInstance *m, fmi2Status status, int stepping)
+{
+    if (status >= fmi2Fatal) m->state = ST_FATAL;
+    else if (status >= fmi2Error) {
+        if (m->state != ST_FATAL) m->state = ST_TERMINATED;
+    } else if (status == fmi2Discard && stepping) m->state = ST_STEP_FAILED;
+    return status;
+}
+
+/* Log an error (or, with status fmi2Fatal, a fatal error) of function fn and settle it. */
+static fmi2Status fail_with(ModelInstance *m, fmi2Status status, const char *fn,
+                            const char *fmt, va_list ap)
 {
     char text[900];
+    vsnprintf(text, sizeof text, fmt, ap);
+    fmu_log(m, status, "%s: %s", fn, text);
+    return settle(m, status, 0);
+}
+
+static fmi2Status fail(ModelInstance *m, const char *fn, const char *fmt, ...)
+{
+    fmi2Status status;
     va_list ap;
     va_start(ap, fmt);
-    vsnprintf(text, sizeof text, fmt, ap);
+    status = fail_with(m, fmi2Error, fn, fmt, ap);
     va_end(ap);
-    fmu_log(m, fmi2Error, "%s: %s", fn, text);
-    if (m->state != ST_FATAL) m->state = ST_ERROR;
-    return fmi2Error;
+    return status;
+}
+
+static fmi2Status fatal(ModelInstance *m, const char *fn, const char *fmt, ...)
+{
+    fmi2Status status;
+    va_list ap;
+    va_start(ap, fmt);
+    status = fail_with(m, fmi2Fatal, fn, fmt, ap);
+    va_end(ap);
+    return status;
 }
 
 static ModelInstance *instance_of(fmi2Component c)
@@ -234,6 +267,7 @@ static void reset_values(ModelInstance *m)
     m->stop_time_defined = 0;
     m->time = 0.0;
     m->dirty = 1;
+    m->terminated = 0;
 }
 
 fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
@@ -512,6 +546,7 @@ static void snapshot_fill(const ModelInstance *m, Snapshot *s)
     strncpy(s->guid, MODEL_GUID, GUID_CAPACITY - 1);
     s->stop_time_defined = m->stop_time_defined;
     s->dirty = m->dirty;
+    s->terminated = m->terminated;
     s->start_time = m->start_time;
     s->stop_time = m->stop_time;
     s->time = m->time;
@@ -563,6 +598,7 @@ fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate)
     m->state = (GlueState)s->state;
     m->stop_time_defined = s->stop_time_defined;
     m->dirty = s->dirty;
+    m->terminated = s->terminated;
     m->start_time = s->start_time;
     m->stop_time = s->stop_time;
     m->time = s->time;
@@ -697,12 +733,20 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
     if (m->stop_time_defined && t + h > m->stop_time + tol)
         return fail(m, "fmi2DoStep", "the step would end at %.17g, after stopTime %.17g", t + h,
                     m->stop_time);
+    m->terminated = 0;
     status = model_step(m, t, h);
+    if (status >= fmi2Fatal) return fatal(m, "fmi2DoStep", "the model failed fatally at t=%.17g", t);
     if (status >= fmi2Error) return fail(m, "fmi2DoStep", "the model failed at t=%.17g", t);
+    if (status == fmi2Discard && !m->terminated) {
+        /* the step was not done: the FMU stays at t (fmi2LastSuccessfulTime) */
+        fmu_log(m, fmi2Discard, "fmi2DoStep: the model discarded the step from t=%.17g", t);
+        return settle(m, status, 1);
+    }
+    /* done (or done and the model asks to end the simulation: Discard + fmi2Terminated) */
     m->time = t + h;
     model_outputs(m);
     m->dirty = 0;
-    return status;
+    return settle(m, status, 1);
 }
 
 /* ---- status ------------------------------------------------------------------------------- */
@@ -744,7 +788,8 @@ fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boo
     ENTER(c, "fmi2GetBooleanStatus", MASK_STATUS)
     REQUIRE_PTR(value, "fmi2GetBooleanStatus", "value");
     if (s == fmi2Terminated) {
-        *value = fmi2False;  /* the models never ask to end the simulation */
+        /* true after a step whose model asked to end the simulation */
+        *value = m->terminated ? fmi2True : fmi2False;
         return fmi2OK;
     }
     return no_status(m, "fmi2GetBooleanStatus");

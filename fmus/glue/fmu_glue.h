@@ -37,8 +37,7 @@ typedef enum {
     ST_INIT_MODE = 1 << 1,
     ST_STEP_COMPLETE = 1 << 2,
     ST_STEP_FAILED = 1 << 3,
-    ST_TERMINATED = 1 << 4,
-    ST_ERROR = 1 << 5,
+    ST_TERMINATED = 1 << 4,   /* also after fmi2Error (as the Reference FMUs do) */
     ST_FATAL = 1 << 6
 } GlueState;
 
@@ -54,6 +53,8 @@ typedef struct ModelInstance {
     int stop_time_defined;
     fmi2Real time;                  /* communication point the FMU is at */
     int dirty;                      /* inputs/parameters changed since outputs were computed */
+    int terminated;                 /* set by model_step (with fmi2Discard): the step is done
+                                       and the model asks to end the simulation */
     ModelVariables v;
     ModelInternal s;
 } ModelInstance;
@@ -64,7 +65,11 @@ typedef struct ModelInstance {
  *     whenever outputs are read after a change, and by fmi2ExitInitializationMode; it must
  *     be idempotent. Return fmi2Error (after fmu_log) for invalid parameters.
  * model_step: advance from t to t + h using the inputs as set before the step (their values
- *     at t), leaving the outputs at t + h.
+ *     at t), leaving the outputs at t + h. Return fmi2Discard to refuse the step (before
+ *     changing ModelInternal: the instance stays at t, in stepFailed), or fmi2Discard with
+ *     m->terminated = 1 when the step is done and the simulation should end there
+ *     (fmi2GetBooleanStatus(fmi2Terminated) is then true); fmi2Error or fmi2Fatal (after
+ *     fmu_log) when the model failed.
  * model_outputs: recompute outputs from ModelInternal (called after model_init/model_step).
  */
 fmi2Status model_init(ModelInstance *m);
