@@ -98,6 +98,7 @@ CPU_X86_64, CPU_ARM64 = 0x01000007, 0x0100000C
 MH_MAGIC_64, MH_DYLIB = 0xFEEDFACF, 6
 LC_LOAD_DYLIB, LC_ID_DYLIB, LC_CODE_SIGNATURE = 0xC, 0xD, 0x1D
 LC_DYLD_INFO_ONLY, LC_DYLD_EXPORTS_TRIE = 0x80000022, 0x80000033
+LC_BUILD_VERSION, LC_VERSION_MIN_MACOSX = 0x32, 0x24
 
 
 def _uleb128(data, i):
@@ -144,6 +145,15 @@ def parse_macho(data: bytes) -> dict:
                 out["id"] = name
             else:
                 out["dylibs"].append(name)
+        elif cmd in (LC_BUILD_VERSION, LC_VERSION_MIN_MACOSX):
+            # macOS >= 10.14 targets carry LC_BUILD_VERSION (platform, minos, sdk), older
+            # ones LC_VERSION_MIN_MACOSX (version, sdk)
+            if cmd == LC_BUILD_VERSION:
+                platform, minos = struct.unpack_from("<II", data, i + 8)
+            else:
+                platform, minos = 1, struct.unpack_from("<I", data, i + 8)[0]
+            out["platform"] = platform
+            out["minos"] = (minos >> 16, (minos >> 8) & 0xFF, minos & 0xFF)
         elif cmd == LC_DYLD_EXPORTS_TRIE:
             trie_off, trie_size = struct.unpack_from("<II", data, i + 8)
             out["exports"] = _export_trie(data, trie_off)
@@ -261,6 +271,11 @@ def test_darwin64_binary_is_a_universal_dylib_exporting_the_cs_api(cross):
         assert m["dylibs"] == ["/usr/lib/libSystem.B.dylib"]
         if cpu == CPU_ARM64:  # Apple silicon loads only signed code (ad-hoc is enough)
             assert LC_CODE_SIGNATURE in m["commands"]
+        # the deployment target, read from the binary's load commands (platform 1 =
+        # macOS): Intel slices load from macOS 10.13, Apple silicon from 11.0 (the first
+        # macOS for it) - not only on the newest macOS, zig's default
+        assert m["platform"] == 1
+        assert m["minos"] == ((10, 13, 0) if cpu == CPU_X86_64 else (11, 0, 0)), m["minos"]
     assert b"fmu-Scenario-" not in data
 
 

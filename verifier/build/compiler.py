@@ -35,8 +35,12 @@ LDLIBS = ("-lm",)
 CROSS_TARGETS = {
     "linux64": (("x86_64-linux-gnu",), ".so"),
     "win64": (("x86_64-windows-gnu",), ".dll"),
-    "darwin64": (("x86_64-macos", "aarch64-macos"), ".dylib"),
+    # explicit deployment targets (zig's default is the newest macOS, so a dylib would load
+    # only there): macOS 10.13 on Intel, 11.0 - the first release - on Apple silicon
+    "darwin64": (("x86_64-macos.10.13", "aarch64-macos.11.0"), ".dylib"),
 }
+#: oldest macOS each darwin64 slice loads on (LC_BUILD_VERSION minos), by zig target
+MACOS_MINIMUM = {"x86_64-macos.10.13": (10, 13), "aarch64-macos.11.0": (11, 0)}
 PLATFORMS = tuple(CROSS_TARGETS)
 #: ``-s``: no debug information, hence no PDB path in the DLL (see also :func:`target_flags`)
 CROSS_CFLAGS = ("-O2", "-shared", "-std=c99", "-fvisibility=hidden", "-Wall", "-s")
