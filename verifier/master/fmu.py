@@ -20,6 +20,9 @@ from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFr
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2CoSimulation)
 
 from ..errors import InputError, ToolError
+from .variables import VariableRecord, variable_records
+
+__all__ = ["FMUInstance", "FMUStatusError", "VariableRecord", "STATUS", "sha256"]
 
 STATUS = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")
 SUPPORTED_TYPES = ("Real", "Integer", "Boolean")
@@ -50,6 +53,18 @@ def sha256(path: str | Path) -> str:
         for block in iter(lambda: f.read(1 << 20), b""):
             h.update(block)
     return h.hexdigest()
+
+
+def settable_before_initialization(v) -> bool:
+    """Whether variable record ``v`` may be given a value before initialization (FMI 2.0,
+    table 4.2.4 and section 2.2.7): parameters and inputs, and the start value of any other
+    non-constant variable whose ``initial`` is ``exact`` or ``approx`` (an output or state
+    such as VanDerPol's ``x0``, as FMPy's ``start_values`` sets it)."""
+    if v.variability == "constant":
+        return False
+    if v.causality in ("parameter", "input"):
+        return v.initial != "calculated"
+    return v.causality in ("output", "local") and v.initial in ("exact", "approx")
 
 
 class FMUInstance:
@@ -84,7 +99,9 @@ class FMUInstance:
             raise InputError(f"{label}: {self.path.name} has no binary for {platform}")
         self.md = md
         self.cs = cs
-        self.variables = {v.name: v for v in md.modelVariables}
+        #: name -> VariableRecord (unit, display unit, min, max, nominal resolved through
+        #: the variable's declaredType): the one record the checks, plan and log use
+        self.variables = variable_records(md)
         self.units = {u.name: u for u in md.unitDefinitions}
         self.stateful = len(md.derivatives) > 0
         self.sha256 = sha256(self.path)
@@ -97,11 +114,11 @@ class FMUInstance:
 
     # -- structure -----------------------------------------------------------------------
     def outputs(self) -> list:
-        return [v for v in self.md.modelVariables if v.causality == "output"
+        return [v for v in self.variables.values() if v.causality == "output"
                 and v.type in SUPPORTED_TYPES]
 
     def inputs(self) -> list:
-        return [v for v in self.md.modelVariables if v.causality == "input"
+        return [v for v in self.variables.values() if v.causality == "input"
                 and v.type in SUPPORTED_TYPES]
 
     def initial_dependencies(self) -> dict[str, list[str] | None]:

@@ -87,31 +87,45 @@ class SignalCatalog:
 
 
 def variables_from_model_description(xml_text: bytes | str, component: str) -> dict[str, SignalInfo]:
-    """Every ScalarVariable of one FMU as ``component.name`` -> :class:`SignalInfo`."""
+    """Every ScalarVariable of one FMU as ``component.name`` -> :class:`SignalInfo`, from the
+    master's typed records (:mod:`verifier.master.variables`: the unit through the variable's
+    ``declaredType`` when it has none of its own)."""
+    from fmpy import read_model_description
+
+    from ..master.variables import variable_records
+
+    if isinstance(xml_text, str):
+        xml_text = xml_text.encode("utf-8")
+    buf = io.BytesIO()
+    with zipfile.ZipFile(buf, "w") as z:
+        z.writestr("modelDescription.xml", xml_text)
+    buf.seek(0)
     try:
-        root = ET.fromstring(xml_text)
-    except ET.ParseError as exc:
-        raise ToolError(f"modelDescription.xml of '{component}' is not valid XML: {exc}") from None
+        md = read_model_description(buf, validate=False)
+    except Exception as exc:  # fmpy raises assorted errors for broken XML
+        raise ToolError(f"modelDescription.xml of '{component}' cannot be read: {exc}") from None
+    root = ET.fromstring(xml_text)
+    return catalog_entries(variable_records(md), component, root)
+
+
+def catalog_entries(records: dict, component: str, root=None) -> dict[str, SignalInfo]:
+    """``component.name`` -> :class:`SignalInfo` of typed variable records (``root``: the
+    modelDescription XML, to spell units pint cannot read from their BaseUnit)."""
     out: dict[str, SignalInfo] = {}
-    for sv in root.iter("ScalarVariable"):
-        typ, unit = "Real", None
-        for child in sv:
-            if child.tag in ("Real", "Integer", "Boolean", "String", "Enumeration"):
-                typ = child.tag
-                unit = child.get("unit") or child.get("declaredType")
-        if typ in ("String",):
+    for rec in records.values():
+        if rec.type not in ("Real", "Integer", "Boolean", "Enumeration"):
             continue
-        name = sv.get("name")
+        unit = rec.unit if rec.type == "Real" else None
         try:
-            unit_text = fmi_unit_to_pint(unit) if typ == "Real" else ""
+            unit_text = fmi_unit_to_pint(unit)
         except Exception:
             try:
-                unit_text = _base_unit_text(root, unit)
+                unit_text = _base_unit_text(root, unit) if root is not None else unit
             except ToolError:  # e.g. a noise density per sqrt(Hz): not usable in a bound
                 unit_text = unit
-        out[f"{component}.{name}"] = SignalInfo(
-            name=f"{component}.{name}", unit=unit_text, type=typ,
-            causality=sv.get("causality", "local"), description=sv.get("description", ""))
+        out[f"{component}.{rec.name}"] = SignalInfo(
+            name=f"{component}.{rec.name}", unit=unit_text, type=rec.type,
+            causality=rec.causality or "local", description=rec.description or "")
     return out
 
 
