@@ -85,6 +85,26 @@ class Quantity:
         """The unit as the user wrote it, short form (``cm``, ``deg``, ``rpm``)."""
         return display_unit(self.text)
 
+    def check_value(self):
+        """Raise unless the text is a number, with a (known) unit or none: a bare number or
+        a dimensionless unit ('%') is the value of a dimensionless quantity; whether it fits
+        the signal or parameter is checked when its unit is known."""
+        if isinstance(self.text, bool):
+            raise self.node.error(self.path, f"expected a number, got {self.text!r}")
+        if isinstance(self.text, (int, float)):
+            if not math.isfinite(float(self.text)):
+                raise self.node.error(self.path, f"must be finite, got {self.text!r}")
+            return
+        if not re.match(r"^\s*[-+]?(\d|\.\d)", str(self.text)):
+            raise self.node.error(self.path, f"not a quantity: '{self.text}' (write a number "
+                                  "with its unit, e.g. '10 cm', or a bare number)")
+        try:
+            q = ureg.Quantity(str(self.text).strip())
+        except Exception as exc:
+            raise self.node.error(self.path, _pint_message(self.text, exc)) from None
+        if not math.isfinite(float(getattr(q, "magnitude", q))):
+            raise self.node.error(self.path, f"must be finite, got {self.text!r}")
+
     def check_quantity(self):
         """Raise unless the text is a number with a (known) unit."""
         if not re.match(r"^\s*[-+]?(\d|\.\d)", str(self.text)):
@@ -360,7 +380,7 @@ def _requirement(node: Node, i: int, item: dict, scenario: Scenario) -> Requirem
             params[key] = _time(node, f"{cpath}.{key}", body[key])
     for key in _VALUE_KEYS:
         if key in body:
-            Quantity(body[key], f"{cpath}.{key}", node).check_quantity()
+            Quantity(body[key], f"{cpath}.{key}", node).check_value()
     # times against the run
     t0, t1 = scenario.start, scenario.stop
     start = params.get("from", t0)
@@ -549,8 +569,11 @@ def _sweep(node: Node, block: dict, scenario: Scenario) -> list[Axis]:
             for j, raw in enumerate(spec):
                 q = Quantity(raw, f"{path}.{j}", node)
                 if unit == "":
-                    q.check_quantity()
-                    values.append(float(ureg.Quantity(raw).to_base_units().magnitude))
+                    # an FMU parameter: its unit is checked by the master (a bare number
+                    # for a dimensionless one)
+                    q.check_value()
+                    values.append(float(ureg.Quantity(raw).to_base_units().magnitude)
+                                  if isinstance(raw, str) else float(raw))
                 else:
                     values.append(q.to(unit))
                 texts.append(raw)
@@ -569,7 +592,10 @@ def _sweep(node: Node, block: dict, scenario: Scenario) -> list[Axis]:
                 raise node.error(f"{path}.step", f"{n + 1} points: too many (at most 1001)")
             scale = ureg.Quantity(1.0, shown).to(target).magnitude
             values = [a + k * h for k in range(n + 1)]
-            texts = [f"{v / scale:.12g} {shown}" for v in values]
+            if all(isinstance(spec[k], (int, float)) for k in ("from", "to", "step")):
+                texts = [float(f"{v:.12g}") for v in values]   # dimensionless: bare numbers
+            else:
+                texts = [f"{v / scale:.12g} {shown}" for v in values]
         axes.append(Axis(key, texts, values, shown))
     # every point must parse: try the first and last
     for combo in (tuple(a.texts[0] for a in axes), tuple(a.texts[-1] for a in axes)):

@@ -67,9 +67,14 @@ def _describe(error) -> tuple[str, str]:
     if v == "required":
         missing = error.message.split("'")[1] if "'" in error.message else error.message
         return path, f"missing '{missing}'"
+    if sch.get("x-kind") == "value" or (v == "type" and _is_quantity_schema(error, "value")):
+        return path, (f"expected a number with its unit (e.g. '10 cm'), or a bare number for a "
+                      f"dimensionless quantity, got {inst!r}")
     if sch.get("x-kind") == "quantity" or (v == "type" and _is_quantity_schema(error)):
         if isinstance(inst, (int, float)) and not isinstance(inst, bool):
-            return path, f"missing unit: write the quantity with its unit, e.g. '{inst} s'"
+            key = path.rpartition(".")[2]
+            unit = "s" if key in _TIME_FIELDS else "<unit>"
+            return path, f"missing unit: write the quantity with its unit, e.g. '{inst} {unit}'"
         return path, f"expected a quantity with a unit (e.g. '10 cm'), got {inst!r}"
     if v == "type":
         want = sch.get("type")
@@ -97,9 +102,14 @@ def _describe(error) -> tuple[str, str]:
     return path, error.message
 
 
-def _is_quantity_schema(error) -> bool:
+#: fields whose quantity is a time (the hint of a missing unit says 's' for them only)
+_TIME_FIELDS = ("duration", "step", "start", "from", "until", "within", "hold", "lag", "time",
+                "period", "step_time", "ramp_start")
+
+
+def _is_quantity_schema(error, kind: str = "quantity") -> bool:
     ref = error.schema.get("$ref", "") if isinstance(error.schema, dict) else ""
-    return ref.endswith("/quantity")
+    return ref.endswith("/" + kind)
 
 
 def validate(node: Node):
