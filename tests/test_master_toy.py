@@ -190,8 +190,8 @@ def test_unit_conversion_across_a_connection(tmp_path):
     ({"plant.x0": "1 s"}, "wrong dimension"),
     ({"plant.x0": 1.0}, "missing unit"),
     ({"plant.x0": True}, "boolean"),
-    ({"plant.y": "1 m"}, "only parameters and inputs"),
-    ({"plant.steps": 3}, "only parameters and inputs"),
+    ({"plant.y": "1 m"}, "only parameters, inputs and start values"),
+    ({"plant.steps": 3}, "only parameters, inputs and start values"),
     ({"x0": 1}, "component.variable"),
 ])
 def test_bad_overrides_are_input_errors(loop_ssp, tmp_path, overrides, needle):

@@ -31,7 +31,7 @@ from ..scenario import (MAX_STEPS, Scenario, load_scenario_file, normalise_schem
                         scenario_parameters)
 from ..system.model import SystemStructure
 from ..system.ssp_read import read_ssp
-from .fmu import STATUS, FMUInstance, FMUStatusError, sha256
+from .fmu import STATUS, FMUInstance, FMUStatusError, settable_before_initialization, sha256
 from .graph import check_order, gauss_seidel_order, initialization_order
 from .loop import StepFailure, run_steps
 from .observers import LogObserver, Recorder
@@ -240,10 +240,10 @@ def _dims_of(inst: FMUInstance, system: SystemStructure, unit: str | None):
 
 def _coerce(name: str, v, value, dims, inst, system, error) -> Any:
     """Value of override ``name`` in the FMU variable's own unit and type."""
-    if v.causality not in ("parameter", "input") or v.variability == "constant" or \
-            v.initial == "calculated":
+    if not settable_before_initialization(v):
         raise error(f"{name} is {_a(v.causality)} ({v.variability}, initial "
-                    f"{v.initial or 'default'}); only parameters and inputs can be set")
+                    f"{v.initial or 'default'}); only parameters, inputs and start values "
+                    "(initial exact or approx) can be set")
     if v.type == "Boolean":
         if not isinstance(value, bool):
             raise error(f"{name} is Boolean; write true or false, got {value!r}")
@@ -520,10 +520,13 @@ def _collect_parameters(system, insts, scenario: Scenario, overrides, vehicle, d
     derived = scenario_parameters(Scenario(setpoint=scenario.setpoint, push=scenario.push,
                                            initial_state=scenario.initial_state,
                                            seed=scenario.seed)) if implicit else {}
+    if implicit:
+        from .scenario_fields import check_consumed
+        check_consumed(scenario, derived, insts)
     for key, value in derived.items():
         comp, _, var = key.partition(".")
         if comp not in insts:
-            continue  # a foreign system without our scenario/plant/sensors components
+            continue  # a foreign system: fields left at their defaults have no target
         v = insts[comp].variables.get(var)
         if v is None:
             raise ToolError(f"{insts[comp].path.name} has no parameter '{var}' needed for the "
