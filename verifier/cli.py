@@ -21,6 +21,8 @@ SUBCOMMANDS = {
     "compare": "Compare a run's log with a baseline log within tolerances.",
     "plot": "Plot signals of a log (to a PNG, or in a window).",
     "export": "Export signals of a log to CSV.",
+    "falsify": "Search a file's 'falsify:' inputs for a run that violates a requirement.",
+    "tune": "Tune design inputs for the largest smallest normalised margin over files.",
 }
 MAIN_JOB = "check"  # verify PATH... runs verifier.commands.check
 

@@ -38,6 +38,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--jobs", type=int, default=None, metavar="N",
                         help="parallel processes for sweep points and searches (default: all "
                         "cores)")
+    parser.add_argument("--design", metavar="DESIGN.yaml",
+                        help="design inputs with units (a mapping like a file's 'design:' "
+                        "block, e.g. written by 'verify tune'); they replace the files' own")
 
 
 def _files(paths: list[str]) -> list[Path]:
@@ -128,6 +131,9 @@ def run(args) -> int:
             all_results.append(res)
             links[res["file"]] = str(Path(rf.stem) / "index.html") if not single else ""
             _print_file(res, out_dir, progress)
+            if rf.falsify is not None:   # a block this command does not run: say so
+                print(f"  falsify: not run here (its search needs 'verify falsify {rf.path}')",
+                      flush=True)
     finally:
         progress.close()
     if not single:

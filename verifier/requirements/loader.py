@@ -223,6 +223,8 @@ class RequirementFile:
     bound: bool = False
     #: ``expect: fail`` of the whole file with this reason, else None
     expect_fail: str | None = None
+    #: the ``falsify:`` block (:class:`verifier.search.falsify.FalsifySpec`) or None
+    falsify: Any = None
 
     @property
     def stem(self) -> str:
@@ -290,6 +292,10 @@ def requirement_file_from_text(text: str, file: str = "<requirements>") -> Requi
     ids = [r.id for r in reqs]
     search = _search(node, doc["search"], scenario, ids) if "search" in doc else None
     csv = _csv(node, doc["csv"]) if "csv" in doc else None
+    falsify = None
+    if "falsify" in doc:
+        from ..search.falsify import parse_falsify
+        falsify = parse_falsify(node, doc["falsify"], scenario, ids)
     system = doc.get("system")
     if system in (None, "default"):
         system = None
@@ -316,7 +322,8 @@ def requirement_file_from_text(text: str, file: str = "<requirements>") -> Requi
                            source=doc.get("source", ""), description=doc.get("description", ""),
                            scenario=scenario, requirements=reqs, sweep=sweep, search=search,
                            csv=csv, vehicle=vehicle, design=design, system=system, text=text,
-                           node=node, expect_fail=_expectation(node, "", doc))
+                           node=node, expect_fail=_expectation(node, "", doc),
+                           falsify=falsify)
 
 
 def _expectation(node: Node, path: str, item: dict) -> str | None:

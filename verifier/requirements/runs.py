@@ -277,6 +277,18 @@ def _worker_run(args) -> RunOutcome:
                      traces=traces, ssp=ssp)
 
 
+def run_points(rf: RequirementFile, points: list[tuple[str, dict, str | None]], *,
+               jobs: int | None = None, only: list[str] | None = None,
+               ssp: str | None = None, keep_plots: bool = False,
+               progress: Callable[[RunOutcome], None] | None = None) -> list[RunOutcome]:
+    """Run ``(name, scenario values, log path or None)`` points of a bound file in parallel
+    processes, as sweep points are; outcomes in the order given."""
+    ssp = ssp or resolve_system(rf)
+    tasks = [((rf.path, rf.text), name, values, log, only, keep_plots, (), ssp, rf.design)
+             for name, values, log in points]
+    return _run_many(tasks, jobs or default_jobs(), progress)
+
+
 def _run_many(tasks: list[tuple], jobs: int, progress: Callable | None) -> list[RunOutcome]:
     """Run worker tasks, in processes when jobs > 1; results in task order."""
     results: list[RunOutcome | None] = [None] * len(tasks)
