@@ -190,3 +190,19 @@ def test_unknown_requirement_and_no_block(toy_dir, capsys):
                                and "budget" not in l and "vary" not in l) + "\n")
     assert main(["falsify", str(plain)]) == 2
     assert "no 'falsify:' block" in capsys.readouterr().err
+
+
+def test_ctrl_c_keeps_the_finished_trials():
+    box = Box((Dimension("a", -1.0, 1.0, "m"), Dimension("b", -1.0, 1.0, "m")))
+    spec = FalsifySpec(box=box, requirements=None, budget=300, trials=3, seed=1)
+
+    def evaluator_for(method, trial):
+        if trial == 1:
+            def interrupted(points):
+                raise KeyboardInterrupt
+            return interrupted
+        return _analytic(method, trial)
+
+    camp = falsify(evaluator_for, spec, method="cma")
+    assert camp.complete is False and len(camp.trials) == 1
+    assert camp.to_dict()["complete"] is False and camp.to_dict()["trials"] == 1

@@ -45,7 +45,7 @@ def _positive(value, option):
 
 
 def run(args) -> int:
-    from ..report.falsification import write_falsification_reports
+    from ..report.falsification import write_falsification_reports, write_partial_falsification
     from ..requirements.loader import load_requirement_file
     from ..requirements.runs import FileOutcome, resolve_system, run_points
     from ..requirements.signals import default_catalog
@@ -99,6 +99,11 @@ def run(args) -> int:
         if best is None:   # interrupted before the first trial finished
             print("interrupted before a trial finished: no report", file=sys.stderr)
             return 130
+        if interrupted:   # no new simulation after Ctrl-C: the statistics of what finished
+            write_partial_falsification(rf, result, out)
+            print(f"interrupted: {out}/results.json and report.md hold the trials that "
+                  "finished", file=sys.stderr)
+            return 130
         # the best point again, with its log and every requirement's plot, for the report
         rerun = run_points(rf, [("counterexample" if not best["passed"] else "closest",
                                  best["parameters"], str(out / "runs" / "best.mcap"))],
@@ -108,9 +113,6 @@ def run(args) -> int:
     outcome = FileOutcome(rf, rerun, [], None)
     res = write_falsification_reports(outcome, result, out)
     _print(res, out)
-    if interrupted:
-        print("interrupted: the report holds the trials that finished", file=sys.stderr)
-        return 130
     return 1 if camp.falsified else 0
 
 

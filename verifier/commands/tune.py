@@ -59,20 +59,24 @@ def run(args) -> int:
     for rf in files:
         rf.bind(default_catalog(rf.system))
     progress = _Progress(sys.stderr.isatty())
-    quiet = lambda msg: None   # noqa: E731 - per-run lines would drown the evaluations
-    try:
-        result = tune(lambda design: evaluate_design(files, design, jobs=args.jobs,
-                                                     progress=quiet),
-                      box, budget=args.budget, seed=args.seed, say=progress)
-    finally:
-        progress.close()
     command = "verify tune " + " ".join(shlex.quote(a) for a in sys.argv[2:]) \
         if len(sys.argv) > 2 and sys.argv[1] == "tune" else "verify tune"
-    write_design_file(out, result, [rf.path for rf in files], command)
-    data = result.to_dict()
-    data["files"] = [rf.path for rf in files]
-    data["design_file"] = str(out)
-    write_json(out.parent / "tuning.json", data)
+
+    def write(result):   # after every evaluation: a stopped run keeps what it found
+        write_design_file(out, result, [rf.path for rf in files], command)
+        data = result.to_dict()
+        data["files"] = [rf.path for rf in files]
+        data["design_file"] = str(out)
+        write_json(out.parent / "tuning.json", data)
+
+    try:
+        result = tune(lambda design: evaluate_design(files, design, jobs=args.jobs,
+                                                     progress=progress),
+                      box, budget=args.budget, seed=args.seed, say=progress,
+                      checkpoint=write)
+    finally:
+        progress.close()
+    write(result)
     b, a = result.before, result.after
     print(f"objective (smallest normalised margin): {b.objective:+.4f} default -> "
           f"{a.objective:+.4f} tuned (evaluation {result.best + 1} of "

@@ -113,3 +113,13 @@ def write_falsification_reports(outcome, falsification: dict, out_dir: str | Pat
                                                 falsification_html(falsification)
                                                 + "</body></html>", 1))
     return res
+
+
+def write_partial_falsification(rf, falsification: dict, out_dir: str | Path) -> None:
+    """After Ctrl-C: results.json and report.md with the trials that finished (no re-run)."""
+    out = Path(out_dir)
+    write_json(out / "results.json", {"schema": "balance-verifier/falsification/1",
+                                      "file": rf.path, "id": rf.id, "title": rf.title,
+                                      "complete": False, "falsification": falsification})
+    write_markdown(out / "report.md", f"# {rf.title}\n\n" + falsification_markdown(
+        falsification))

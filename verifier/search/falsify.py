@@ -103,7 +103,7 @@ class TrialResult:
     restarts: int = 0
 
     def to_dict(self) -> dict:
-        return {"trial": self.index, "seed": self.seed, "falsified": self.falsified,
+        return {"trial": self.index + 1, "seed": self.seed, "falsified": self.falsified,
                 "simulations": self.simulations, "restarts": self.restarts,
                 "best": self.best, "evaluations": self.evaluations}
 

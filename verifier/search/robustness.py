@@ -48,8 +48,11 @@ def requirement_scale(req) -> float | None:
         keys = ["band"]
     else:
         keys = [k for k in ("below", "above") if k in raw]
-    values = [parse_quantity(raw[k], req.unit) for k in keys] if req.unit not in ("", "1") \
-        else [_plain(raw[k]) for k in keys]
+    try:
+        values = [parse_quantity(raw[k], req.unit) for k in keys] \
+            if req.unit not in ("", "1") else [_plain(raw[k]) for k in keys]
+    except Exception:   # a unit pint cannot convert back (none of the shipped files)
+        return None
     if len(values) == 2 and req.check != "never":
         scale = abs(values[0] - values[1]) / 2.0
     else:

@@ -250,12 +250,19 @@ class TuneResult:
 
 def tune(evaluate: Callable[[dict], DesignEvaluation], box: Box, *, budget: int, seed: int,
          x0: Sequence[float] | None = None, sigma0: float = 0.15,
-         say: Callable[[str], None] | None = None) -> TuneResult:
+         say: Callable[[str], None] | None = None,
+         checkpoint: Callable[[TuneResult], None] | None = None) -> TuneResult:
     """Maximise ``evaluate(design block).objective`` over ``box``; the first evaluation is
     ``x0`` (default: the default design). Candidates are evaluated one after the other,
-    each with its runs in parallel. Ctrl-C ends the search with what was evaluated."""
+    each with its runs in parallel. ``checkpoint`` gets the (incomplete) result after every
+    evaluation, so a run that is stopped keeps what it found. Ctrl-C ends the search with
+    what was evaluated."""
     start = default_point(box) if x0 is None else np.asarray(x0, float)
     evaluations: list[DesignEvaluation] = []
+
+    def so_far(complete: bool) -> TuneResult:
+        best = max(range(len(evaluations)), key=lambda i: (evaluations[i].objective, -i))
+        return TuneResult(box, list(evaluations), best, seed, budget, complete)
 
     def one(u) -> DesignEvaluation:
         design = design_mapping(box, box.values(u))
@@ -265,6 +272,8 @@ def tune(evaluate: Callable[[dict], DesignEvaluation], box: Box, *, budget: int,
             best = max(e.objective for e in evaluations)
             say(f"tune evaluation {len(evaluations)}/{budget}: objective {ev.objective:+.4g} "
                 f"(best {best:+.4g})")
+        if checkpoint:
+            checkpoint(so_far(False))
         return ev
 
     complete = True
@@ -277,8 +286,7 @@ def tune(evaluate: Callable[[dict], DesignEvaluation], box: Box, *, budget: int,
         complete = False
         if not evaluations:
             raise
-    best = max(range(len(evaluations)), key=lambda i: (evaluations[i].objective, -i))
-    return TuneResult(box, evaluations, best, seed, budget, complete)
+    return so_far(complete)
 
 
 def write_design_file(path, result: TuneResult, files: list[str], command: str) -> None:
@@ -289,7 +297,10 @@ def write_design_file(path, result: TuneResult, files: list[str], command: str) 
     lines = [f"# Design inputs tuned by: {command}",
              f"# Smallest normalised margin over {', '.join(files)}:",
              f"# {before.objective:+.4f} (default design) -> {after.objective:+.4f} "
-             f"(this design); every evaluation in tuning.json beside this file.",
+             f"(this design), best of {len(result.evaluations)} evaluations"
+             + ("" if result.complete and len(result.evaluations) == result.budget
+                else f" (stopped before the budget of {result.budget})")
+             + "; every evaluation in tuning.json beside this file.",
              "# Verify with: verify FILES --design THIS_FILE"]
     body = yaml.safe_dump(after.design, sort_keys=False, allow_unicode=True,
                           default_flow_style=None)
