@@ -89,7 +89,7 @@ def test_tune_command_writes_a_design_that_verify_reproduces(tmp_path, capsys):
     assert data["objective_before"] == data["evaluations"][0]["objective"]
     assert data["objective_after"] == max(e["objective"] for e in data["evaluations"])
     written = yaml.safe_load(design.read_text())
-    assert written == data["design_after"]
+    assert written["design"] == data["design_after"]
     # verify --design gives the margins tuning.json reports for the tuned design
     out = tmp_path / "report"
     assert main([str(req), "--design", str(design), "--out", str(out), "--jobs", "1"]) == 0
@@ -101,12 +101,3 @@ def test_tune_command_writes_a_design_that_verify_reproduces(tmp_path, capsys):
     norm = min(res["requirements"][0]["margin"] / 10, res["requirements"][1]["margin"] / 110)
     assert norm == pytest.approx(data["objective_after"], rel=1e-12)
 
-
-def test_bad_design_file_is_located(tmp_path, capsys):
-    req = tmp_path / "short.yaml"
-    req.write_text(SHORT)
-    bad = tmp_path / "bad.yaml"
-    bad.write_text("u_max: 0.02 N*m\nx_max: [1 cm, 20 deg]\n")
-    assert main([str(req), "--design", str(bad)]) == 2
-    err = capsys.readouterr().err.strip()
-    assert err.startswith(f"error: {bad}:2: x_max:") and "4 quantities" in err

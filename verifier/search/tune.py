@@ -290,7 +290,8 @@ def tune(evaluate: Callable[[dict], DesignEvaluation], box: Box, *, budget: int,
 
 
 def write_design_file(path, result: TuneResult, files: list[str], command: str) -> None:
-    """DESIGN.yaml: the best design block, with a header saying where it comes from."""
+    """DESIGN.yaml (a design file, :mod:`verifier.design.designfile`): the best design's
+    ``design:`` block, with a header saying where it comes from."""
     import yaml
     from pathlib import Path
     after, before = result.after, result.before
@@ -302,8 +303,13 @@ def write_design_file(path, result: TuneResult, files: list[str], command: str) 
                 else f" (stopped before the budget of {result.budget})")
              + "; every evaluation in tuning.json beside this file.",
              "# Verify with: verify FILES --design THIS_FILE"]
-    body = yaml.safe_dump(after.design, sort_keys=False, allow_unicode=True,
-                          default_flow_style=None)
+    doc = {"id": Path(path).stem,
+           "description": f"Tuned by verify tune: smallest normalised margin "
+                          f"{after.objective:+.4f} against {before.objective:+.4f} for the "
+                          f"default design over {', '.join(files)}.",
+           "design": after.design}
+    body = yaml.safe_dump(doc, sort_keys=False, allow_unicode=True, default_flow_style=None,
+                          width=88)
     Path(path).parent.mkdir(parents=True, exist_ok=True)
     Path(path).write_text("\n".join(lines) + "\n" + body, encoding="utf-8")
 
