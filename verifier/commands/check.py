@@ -38,9 +38,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--jobs", type=int, default=None, metavar="N",
                         help="parallel processes for sweep points and searches (default: all "
                         "cores)")
-    parser.add_argument("--design", metavar="DESIGN.yaml",
-                        help="design inputs with units (a mapping like a file's 'design:' "
-                        "block, e.g. written by 'verify tune'); they replace the files' own")
 
 
 def _files(paths: list[str]) -> list[Path]:
