@@ -33,7 +33,7 @@ def test_folder_run_with_combined_summary(tmp_path, stand_in, capsys):  # noqa: 
 def test_all_pass_exit_0(tmp_path, stand_in):  # noqa: F811
     path = tmp_path / "tilt.yaml"
     path.write_text(REQ)
-    assert main([str(path), "--out", str(tmp_path / "o"), "--jobs", "2"]) == 0
+    assert main([str(path), "--out", str(tmp_path / "o"), "--jobs", "1"]) == 0
 
 
 def test_bad_jobs_and_missing_path(tmp_path, capsys):

@@ -36,8 +36,20 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         "file's LQG design inputs (YAML, e.g. requirements/designs/"
                         "validated.yaml) instead of the file's own design: block")
     parser.add_argument("--jobs", type=int, default=None, metavar="N",
-                        help="parallel processes for sweep points and searches (default: all "
-                        "cores)")
+                        help="worker processes of the embedded Dask cluster that runs sweep "
+                        "points, searches and campaign samples (default: all cores; 1 runs "
+                        "in this process)")
+    parser.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                        help="run on an existing Dask cluster (e.g. tcp://127.0.0.1:8786) "
+                        "instead; default $DASK_SCHEDULER_ADDRESS. Its workers must see the "
+                        "same paths")
+    parser.add_argument("--samples", type=int, default=None, metavar="N",
+                        help="override the sample count of the files' campaign blocks")
+    parser.add_argument("--keep-logs", default="worst", choices=("none", "failed", "worst",
+                                                                 "all"),
+                        help="logs kept of sweep, search and campaign runs: none, failed, "
+                        "worst (default: failed ones and the 5 of lowest margin per "
+                        "requirement), all; the nominal run's log is always kept")
 
 
 def _files(paths: list[str]) -> list[Path]:
@@ -67,19 +79,32 @@ def _check_out(base: Path) -> None:
 
 
 class _Progress:
-    """A tqdm bar on a terminal, plain lines otherwise (CI logs)."""
+    """A tqdm bar on a terminal (runs done of the total announced by :meth:`expect`, rate and
+    ETA), plain lines otherwise (CI logs), at most one every 2 s for a long series."""
 
     def __init__(self, enabled_bar: bool):
         self.bar = None
+        self._last = 0.0
         if enabled_bar:
             from tqdm import tqdm
-            self.bar = tqdm(unit="run", leave=False, file=sys.stderr, dynamic_ncols=True)
+            self.bar = tqdm(unit="run", leave=False, file=sys.stderr, dynamic_ncols=True,
+                            total=0)
 
-    def __call__(self, message: str) -> None:
+    def expect(self, n: int) -> None:
+        """``n`` more runs are coming (the bar's total and ETA include them)."""
+        if self.bar is not None:
+            self.bar.total = (self.bar.total or 0) + n
+            self.bar.refresh()
+
+    def __call__(self, message: str, *, last: bool = True) -> None:
         if self.bar is not None:
             self.bar.update(1)
             self.bar.set_description_str(message[:60])
-        else:
+            return
+        import time
+        now = time.monotonic()
+        if last or now - self._last >= 2.0:
+            self._last = now
             print(message, flush=True)
 
     def close(self):
@@ -96,6 +121,8 @@ def run(args) -> int:
     source_date_epoch()   # a malformed SOURCE_DATE_EPOCH is refused before any run
     if args.jobs is not None and args.jobs < 1:
         raise InputError(f"--jobs must be at least 1, got {args.jobs}", field="--jobs")
+    if args.samples is not None and args.samples < 1:
+        raise InputError(f"--samples must be at least 1, got {args.samples}", field="--samples")
     files = _files(args.paths)
     if args.log and len(files) != 1:
         raise InputError("--log evaluates one requirement file; got "
@@ -115,14 +142,18 @@ def run(args) -> int:
     single = len(loaded) == 1
     base = Path(args.out) if args.out else Path("reports")
     _check_out(base)
+    from ..executor import Executor
     progress = _Progress(sys.stderr.isatty())
     all_results, links, failures = [], {}, []
+    interrupted = False
+    executor = Executor(jobs=args.jobs, scheduler=args.scheduler)
     try:
         for rf in loaded:
             out_dir = base if (single and args.out) else base / rf.stem
             started = time.time()
-            outcome, info = verify_file(rf, out_dir, log=args.log, jobs=args.jobs,
-                                        progress=progress)
+            outcome, info = verify_file(rf, out_dir, log=args.log, progress=progress,
+                                        executor=executor, keep_logs=args.keep_logs,
+                                        samples=args.samples)
             res = write_file_reports(outcome, out_dir, **info, started=started)
             failures += outcome.tool_failures()
             all_results.append(res)
@@ -131,8 +162,12 @@ def run(args) -> int:
             if rf.falsify is not None:   # a block this command does not run: say so
                 print(f"  falsify: not run here (its search needs 'verify falsify {rf.path}')",
                       flush=True)
+            if not outcome.complete:   # Ctrl-C: what finished is reported, the rest skipped
+                interrupted = True
+                break
     finally:
         progress.close()
+        executor.close()
     if not single:
         write_combined_reports(all_results, base, links)
         n = sum(r["verdict"] == "pass" for r in all_results)
@@ -140,6 +175,10 @@ def run(args) -> int:
         bad = len(all_results) - n - nx
         print(f"summary: {n}/{len(all_results)} files pass, {nx} expected failures, {bad} "
               f"failing; combined report in {base}/")
+    if interrupted:
+        print("interrupted: the report holds the runs that finished (marked incomplete)",
+              file=sys.stderr)
+        return 130
     if failures:   # reports are written, but the verdicts rest on a failed tool
         print(f"error: {failures[0]}" + (f" (and {len(failures) - 1} more)"
                                          if len(failures) > 1 else ""), file=sys.stderr)
@@ -180,6 +219,24 @@ def _print_file(res: dict, out_dir: Path, progress) -> None:
         found = "none" if s["found"] is None else f"{s['found']:.4g} {s['unit']}"
         lines.append(f"  {label(s['verdict'])} search {s['parameter']}: "
                      f"largest pass {found} (required >= {s['minimum']:g} {s['unit']})")
+    c = res.get("campaign")
+    if c:
+        pp = c["pass_probability"]
+        lines.append(f"  {c['verdict'].upper() if c['verdict'] != 'pass' else 'pass'} campaign: "
+                     f"{c['passed']}/{c['samples']} samples pass"
+                     + ("" if c["complete"] else f" (of {c['requested']} requested)")
+                     + f", pass probability {pp['estimate']:.3f} "
+                     f"[{pp['low']:.3f}, {pp['high']:.3f}] at {pp['confidence']:g} confidence, "
+                     f"required >= {c['required']:g}")
+        if c["sensitivity"]:
+            top = c["requirements"] and next((r for r in c["requirements"] if r["sensitivity"]),
+                                             None)
+            if top:
+                s0 = top["sensitivity"][0]
+                lines.append(f"  most sensitive ({top['id']}): {s0['parameter']} "
+                             f"(rank correlation {s0['rank_correlation']:+.2f})")
+    if not res.get("complete", True):
+        lines.append("  INCOMPLETE: interrupted; the reports hold the runs that finished")
     lines.append(f"  reports: {out_dir}/index.html, report.md, junit.xml, results.json")
     text = "\n".join(lines)
     if progress.bar is not None:

@@ -151,6 +151,12 @@ def file_html(outcome, res: dict) -> str:
                          f"<td>{_verdict(e['passed'])}</td><td>{_e(', '.join(e['failed']))}</td>"
                          f"<td class='small'>{_e(e['log'] or '')}</td></tr>")
         parts.append("</table>")
+    if res.get("campaign"):
+        from .campaign import campaign_html
+        parts.append(campaign_html(res["campaign"]))
+    if not res.get("complete", True):
+        parts.append("<p class='fail'>Incomplete: the run was interrupted; this report holds "
+                     "the runs that finished.</p>")
     parts.append("<h2>Provenance</h2><table>")
     wall, meta = res.get("wallclock") or {}, res.get("metadata") or {}
     rows = [("date (UTC)", wall.get("timestamp")), ("host", wall.get("hostname")),

@@ -170,6 +170,9 @@ def _suite(root, res: dict) -> _Counts:
                   err_type="CapabilityBelowMinimum")
         else:
             _case(suite, counts, cls, name, time=t, props=props)
+    if res.get("campaign"):
+        from .campaign import campaign_junit
+        campaign_junit(suite, counts, cls, res["campaign"], time=run.get("campaign") or 0.0)
     for text in res.get("unexpected_passes") or ():
         if text.startswith("the file "):   # a requirement's is on its own case
             _case(suite, counts, cls, "expected failure of the file", time=0.0,

@@ -114,6 +114,12 @@ def file_markdown(res: dict, level: int = 2) -> str:
         if s.get("non_monotone"):
             lines.append("Warning: a value passed above a failing one (the pass set is not an "
                          "interval); the bracket shown is around the first failure.")
+    if res.get("campaign"):
+        from .campaign import campaign_markdown
+        lines += campaign_markdown(res["campaign"], h)
+    if not res.get("complete", True):
+        lines += ["", "**Incomplete**: the run was interrupted; this report holds the runs that "
+                  "finished."]
     return "\n".join(lines) + "\n"
 
 

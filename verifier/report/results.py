@@ -18,7 +18,7 @@ from pathlib import Path
 SCHEMA = "balance-verifier/results/1"
 
 _TOOLS = ("balance-verifier", "numpy", "scipy", "fmpy", "mcap", "pint", "jsonschema",
-          "matplotlib", "control")
+          "matplotlib", "control", "dask", "distributed")
 
 
 def tool_versions() -> dict[str, str]:
@@ -51,6 +51,7 @@ def file_results(outcome, *, mode: str = "simulation", log: str | None = None,
                  "passed": all(p.passed for p in outcome.sweep),
                  "points": [p.to_dict() for p in outcome.sweep]}
     search = outcome.search.to_dict() if outcome.search else None
+    campaign = outcome.campaign.to_dict() if getattr(outcome, "campaign", None) else None
     n_fail = sum(not r["passed"] for r in reqs)
     res = {
         "schema": SCHEMA,
@@ -59,6 +60,7 @@ def file_results(outcome, *, mode: str = "simulation", log: str | None = None,
         "title": rf.title,
         "source": rf.source,
         "passed": bool(outcome.passed),
+        "complete": bool(getattr(outcome, "complete", True)),
         "mode": mode,
         "log": log or outcome.nominal.log,
         "log_sha256_without_wallclock": outcome.nominal.log_digest,
@@ -70,6 +72,7 @@ def file_results(outcome, *, mode: str = "simulation", log: str | None = None,
         "run": {k: nominal[k] for k in ("status", "end_time", "events")},
         "sweep": sweep,
         "search": search,
+        "campaign": campaign,
         "summary": {"requirements": len(reqs), "failed": n_fail,
                     "sweep_points": len(outcome.sweep),
                     "sweep_failed": sum(not p.passed for p in outcome.sweep),

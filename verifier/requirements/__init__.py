@@ -57,18 +57,22 @@ def evaluate_log(rf: RequirementFile, log: str | Path) -> FileOutcome:
 
 
 def verify_file(rf: RequirementFile, out_dir: str | Path, *, log: str | Path | None = None,
-                jobs: int | None = None, progress=None) -> tuple[FileOutcome, dict]:
-    """Simulate (or read ``log``) and evaluate every requirement, sweep point and search of
-    ``rf``; logs go to ``out_dir/runs``. Returns the outcome and the report options."""
+                jobs: int | None = None, progress=None, scheduler: str | None = None,
+                executor=None, keep_logs: str = "worst", samples: int | None = None
+                ) -> tuple[FileOutcome, dict]:
+    """Simulate (or read ``log``) and evaluate every requirement, sweep point, search and
+    campaign of ``rf``; logs go to ``out_dir/runs``. Returns the outcome and the report
+    options. Execution options as :func:`verifier.requirements.runs.run_file`."""
     if log is not None:
-        if rf.sweep or rf.search:
+        if rf.sweep or rf.search or rf.campaign:
             if progress:
-                progress(f"{rf.stem}: sweep and search need simulations; a log gives only the "
-                         "nominal run")
+                progress(f"{rf.stem}: sweep, search and campaign need simulations; a log gives "
+                         "only the nominal run")
         outcome = evaluate_log(rf, log)
         # a given log is an input: its whole-file SHA-256 is the same on every rerun
         return outcome, {"mode": "log", "log": str(log), "log_sha256": sha256_of(log)}
     from .signals import default_catalog
     rf.bind(default_catalog(rf.system))
-    outcome = run_file(rf, out_dir, jobs=jobs, progress=progress)
+    outcome = run_file(rf, out_dir, jobs=jobs, progress=progress, scheduler=scheduler,
+                       executor=executor, keep_logs=keep_logs, samples=samples)
     return outcome, {"mode": "simulation"}

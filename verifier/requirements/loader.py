@@ -225,6 +225,7 @@ class RequirementFile:
     expect_fail: str | None = None
     #: the ``falsify:`` block (:class:`verifier.search.falsify.FalsifySpec`) or None
     falsify: Any = None
+    campaign: Any = None         #: :class:`verifier.requirements.campaign.Campaign` or None
 
     @property
     def stem(self) -> str:
@@ -283,6 +284,8 @@ def requirement_file_from_text(text: str, file: str = "<requirements>") -> Requi
     # the scenario parser's messages (with did-you-mean) are more precise than the schema's
     if isinstance(node.value, dict) and "scenario" in node.value:
         scenario = replace(parse_scenario(node, "scenario"), text=text)
+    from .campaign import parse_campaign, precheck_campaign
+    precheck_campaign(node)
     validate(node)
     doc = node.value
     reqs = [_requirement(node, i, item, scenario) for i, item in enumerate(doc["requirements"])]
@@ -318,12 +321,14 @@ def requirement_file_from_text(text: str, file: str = "<requirements>") -> Requi
     if design is not None:
         from ..design.inputs import design_inputs_from_mapping
         design_inputs_from_mapping(design, node=node, path="design")
+    campaign = parse_campaign(node, scenario, vehicle, design, system) \
+        if "campaign" in doc else None
     return RequirementFile(path=file, id=doc["id"], title=doc["title"],
                            source=doc.get("source", ""), description=doc.get("description", ""),
                            scenario=scenario, requirements=reqs, sweep=sweep, search=search,
                            csv=csv, vehicle=vehicle, design=design, system=system, text=text,
                            node=node, expect_fail=_expectation(node, "", doc),
-                           falsify=falsify)
+                           falsify=falsify, campaign=campaign)
 
 
 def _expectation(node: Node, path: str, item: dict) -> str | None:

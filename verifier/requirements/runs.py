@@ -18,10 +18,9 @@ that the controller either recovers or not); a pass found above a failure is rec
 from __future__ import annotations
 
 import inspect
-import os
+import math
 import re
 import time
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
@@ -81,6 +80,7 @@ class SearchOutcome:
     source: str = ""
     #: run name -> wall time [s] of each search run (not in to_dict, as RunOutcome.wall_time)
     wall_times: dict = field(default_factory=dict)
+    complete: bool = True    #: False: interrupted (Ctrl-C); ``found`` is then None
 
     def to_dict(self) -> dict:
         return {k: v for k, v in self.__dict__.items() if k != "wall_times"}
@@ -88,11 +88,7 @@ class SearchOutcome:
 
 
 
-def default_jobs() -> int:
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:  # pragma: no cover - not Linux
-        return os.cpu_count() or 1
+from ..executor import default_jobs  # noqa: E402,F401  (re-exported: older callers)
 
 
 # --------------------------------------------------------------------------------------
@@ -148,9 +144,65 @@ def vehicle_and_design(rf: RequirementFile):
     return vehicle, design
 
 
+def varied_vehicle_and_design(rf: RequirementFile, varied: dict[str, Any]):
+    """``(vehicle, design)`` of a campaign sample that varies ``vehicle.<section>.<key>`` or
+    ``design.<key>`` values. A varied vehicle changes the plant and the sensors only: the
+    controller keeps the gains designed on the file's nominal vehicle (robustness of that
+    design). A varied design input re-derives the gains, on the nominal vehicle."""
+    from ..design import design_controller
+    from ..design.inputs import design_inputs_from_mapping
+    from .loader import vehicle_from_overrides
+    nominal_vehicle = vehicle_from_overrides(rf.vehicle, rf.node) if rf.vehicle is not None \
+        else vehicle_from_overrides(None)
+    vehicle_changes = {k[len("vehicle."):]: v for k, v in varied.items()
+                       if k.startswith("vehicle.")}
+    design_changes = {k[len("design."):]: v for k, v in varied.items()
+                      if k.startswith("design.")}
+    vehicle = None
+    if vehicle_changes:
+        if isinstance(rf.vehicle, str):
+            from ..yamlfile import load_yaml
+            base = load_yaml(rf.vehicle).value
+        else:
+            base = {sec: dict(e) if isinstance(e, dict) else e
+                    for sec, e in (rf.vehicle or {}).items()}
+        for key, value in vehicle_changes.items():
+            section, _, name = key.partition(".")
+            base.setdefault(section, {})[name] = value
+        vehicle = vehicle_from_overrides(base, None)
+    mapping = dict(rf.design or {})
+    for key, value in design_changes.items():
+        name, _, idx = key.partition(".")
+        if idx:   # one entry of a list input (x_max.<i>)
+            from ..design.inputs import DesignInputs, _KEYS
+            current = mapping.get(name)
+            if current is None:
+                units = _KEYS[name][1]
+                current = [f"{x!r} {u}" for x, u in zip(getattr(DesignInputs(), name), units)]
+            current = list(current)
+            current[int(idx)] = value
+            mapping[name] = current
+        else:
+            mapping[name] = value
+    inputs = design_inputs_from_mapping(mapping, path="design")
+    key = (rf.path, repr(sorted(mapping.items(), key=str)))
+    design = _DESIGNS.get(key)
+    if design is None:
+        design = _DESIGNS[key] = design_controller(nominal_vehicle, inputs)
+        if len(_DESIGNS) > 64:
+            _DESIGNS.pop(next(iter(_DESIGNS)))
+    return vehicle, design
+
+
+#: designs of this process, by file and design inputs (a campaign that varies only the
+#: vehicle designs once per worker)
+_DESIGNS: dict = {}
+
+
 def simulate_scenario(rf: RequirementFile, scenario, log_path: str | None,
-                      ssp: str | None = None):
-    """Call the master with the file's system, vehicle and design overrides."""
+                      ssp: str | None = None, varied: dict[str, Any] | None = None):
+    """Call the master with the file's system, vehicle and design overrides (and a campaign
+    sample's ``varied`` vehicle and design values)."""
     master = _master()
     kwargs: dict[str, Any] = {"log": log_path}
     params = inspect.signature(master.simulate).parameters
@@ -160,7 +212,10 @@ def simulate_scenario(rf: RequirementFile, scenario, log_path: str | None,
         if getattr(rf, key) is not None and key not in params:
             raise InputError(f"{key} overrides are not supported by this master",
                              file=rf.path, line=rf.node.line(key), field=key)
-    vehicle, design = vehicle_and_design(rf)
+    if varied:
+        vehicle, design = varied_vehicle_and_design(rf, varied)
+    else:
+        vehicle, design = vehicle_and_design(rf)
     if vehicle is not None:
         kwargs["vehicle"] = vehicle
     if design is not None:
@@ -205,10 +260,15 @@ def run_point(rf: RequirementFile, name: str, values: dict, log_path: str | None
               ssp: str | None = None) -> RunOutcome:
     """Simulate the file's scenario with ``values`` replaced and evaluate it."""
     started = time.perf_counter()
-    scenario = rf.scenario_with(values) if values else rf.scenario
+    models = {k: v for k, v in values.items() if k.startswith(("vehicle.", "design."))}
+    fields = {k: v for k, v in values.items() if k not in models}
+    scenario = rf.scenario_with(fields) if fields else rf.scenario
     if log_path:
         Path(log_path).parent.mkdir(parents=True, exist_ok=True)
-    run = simulate_scenario(rf, scenario, log_path, ssp)
+    if models:
+        run = simulate_scenario(rf, scenario, log_path, ssp, varied=models)
+    else:
+        run = simulate_scenario(rf, scenario, log_path, ssp)
     status = _status_text(getattr(run, "status", "ok"))
     events = list(getattr(run, "events", []) or [])
     results = evaluate_signals(rf, scenario, run.signals, events, status, only, keep_plots)
@@ -280,42 +340,42 @@ def _worker_run(args) -> RunOutcome:
 def run_points(rf: RequirementFile, points: list[tuple[str, dict, str | None]], *,
                jobs: int | None = None, only: list[str] | None = None,
                ssp: str | None = None, keep_plots: bool = False,
-               progress: Callable[[RunOutcome], None] | None = None) -> list[RunOutcome]:
-    """Run ``(name, scenario values, log path or None)`` points of a bound file in parallel
-    processes, as sweep points are; outcomes in the order given."""
+               progress: Callable[[RunOutcome], None] | None = None,
+               executor=None) -> list[RunOutcome]:
+    """Run ``(name, scenario values, log path or None)`` points of a bound file as sweep
+    points are (on ``executor``, default an :class:`verifier.executor.Executor` of ``jobs``);
+    outcomes in the order given."""
     ssp = ssp or resolve_system(rf)
     tasks = [((rf.path, rf.text), name, values, log, only, keep_plots, (), ssp, rf.design)
              for name, values, log in points]
-    return _run_many(tasks, jobs or default_jobs(), progress)
+    ex, owned = _executor(executor, jobs, None)
+    try:
+        return _run_many(tasks, ex, progress)
+    finally:
+        if owned:
+            ex.close()
 
 
-def _run_many(tasks: list[tuple], jobs: int, progress: Callable | None) -> list[RunOutcome]:
-    """Run worker tasks, in processes when jobs > 1; results in task order."""
-    results: list[RunOutcome | None] = [None] * len(tasks)
-
+def run_tasks(tasks: list[tuple], executor, progress: Callable | None = None):
+    """Run-task tuples of :func:`_worker` on ``executor`` (:class:`verifier.executor.Executor`);
+    returns the :class:`verifier.executor.Mapped` whose ``results`` are RunOutcomes in task
+    order. ``progress(outcome)`` is called as each run arrives. An input or tool error of a
+    run is re-raised here as it was raised in the worker."""
     def done(i, value):
         if isinstance(value, _Failure):
             value.reraise()
-        results[i] = value
         if progress:
             progress(value)
 
-    if jobs <= 1 or len(tasks) == 1:
-        for i, task in enumerate(tasks):
-            done(i, _worker(task))
-        return results  # type: ignore[return-value]
-    import multiprocessing as mp
-    ctx = mp.get_context("spawn" if os.name != "posix" else "fork")
-    with ProcessPoolExecutor(max_workers=min(jobs, len(tasks)), mp_context=ctx) as pool:
-        futures = [pool.submit(_worker, t) for t in tasks]
-        for i, fut in enumerate(futures):
-            try:
-                done(i, fut.result())
-            except BaseException:
-                for f in futures:
-                    f.cancel()
-                raise
-    return results  # type: ignore[return-value]
+    return executor.map(_worker, tasks, progress=done)
+
+
+def _run_many(tasks: list[tuple], executor, progress: Callable | None) -> list[RunOutcome]:
+    """All runs or KeyboardInterrupt: for runs that are useless unless all finish."""
+    mapped = run_tasks(tasks, executor, progress)
+    if not mapped.complete:
+        raise KeyboardInterrupt
+    return mapped.results
 
 
 def _slug(values: dict) -> str:
@@ -333,11 +393,14 @@ class FileOutcome:
     nominal: RunOutcome
     sweep: list[RunOutcome]
     search: SearchOutcome | None
+    campaign: Any = None      #: :class:`verifier.requirements.campaign.CampaignOutcome`
+    complete: bool = True     #: False: interrupted, the outcome holds what finished
 
     @property
     def passed(self) -> bool:
-        return (self.nominal.passed and all(p.passed for p in self.sweep)
-                and (self.search is None or self.search.passed))
+        return (self.complete and self.nominal.passed and all(p.passed for p in self.sweep)
+                and (self.search is None or self.search.passed)
+                and (self.campaign is None or self.campaign.passed))
 
     def tool_failures(self) -> list[str]:
         """Runs an FMU or the master aborted (status error/fatal): a tool failure, not a
@@ -381,45 +444,151 @@ def trace_signals(rf: RequirementFile) -> tuple[str, ...]:
     return tuple(out)
 
 
+KEEP_LOGS = ("none", "failed", "worst", "all")
+#: runs kept per requirement by ``--keep-logs worst`` (besides every failed run)
+WORST_KEPT = 5
+
+
+def _margin_key(outcome: RunOutcome, rid: str) -> float:
+    """Sort key of a run for requirement ``rid``: its margin, a failure without one first."""
+    for r in outcome.results:
+        if r.id == rid:
+            if r.margin is None:
+                return -math.inf if not r.passed else math.inf
+            return float(r.margin)
+    return math.inf
+
+
+def kept_runs(outcomes: dict[int, RunOutcome], mode: str, worst: int = WORST_KEPT) -> set[int]:
+    """Indices of the runs whose logs ``--keep-logs mode`` keeps: none, failed (every failed
+    run), worst (failed ones and, per requirement, the ``worst`` runs of lowest margin; ties
+    by index), all. Once a run drops out of a requirement's worst ones it never comes back
+    as more runs arrive, so logs can be deleted as the runs finish."""
+    if mode == "all":
+        return set(outcomes)
+    if mode == "none":
+        return set()
+    keep = {i for i, o in outcomes.items() if not o.passed}
+    if mode == "worst":
+        ids = {r.id for o in outcomes.values() for r in o.results}
+        for rid in sorted(ids):
+            ranked = sorted(outcomes, key=lambda i: (_margin_key(outcomes[i], rid), i))
+            keep.update(ranked[:worst])
+    return keep
+
+
+class LogKeeper:
+    """Deletes the logs of finished runs that ``--keep-logs`` does not keep, as they arrive
+    (so a long campaign never holds every log on disk); the outcome of a deleted log keeps
+    its digest and gets ``log = None``."""
+
+    def __init__(self, mode: str):
+        if mode not in KEEP_LOGS:
+            raise InputError(f"--keep-logs must be one of {', '.join(KEEP_LOGS)}, got '{mode}'",
+                             field="--keep-logs")
+        self.mode = mode
+        self.outcomes: dict[int, RunOutcome] = {}
+
+    @property
+    def writes_logs(self) -> bool:
+        return self.mode != "none"
+
+    def add(self, index: int, outcome: RunOutcome) -> None:
+        self.outcomes[index] = outcome
+        keep = kept_runs(self.outcomes, self.mode)
+        for i, o in self.outcomes.items():
+            if i not in keep and o.log:
+                Path(o.log).unlink(missing_ok=True)
+                o.log = None
+
+
+def _executor(executor, jobs, scheduler):
+    """(executor, owned): the caller's, or a new one this call must close."""
+    if executor is not None:
+        return executor, False
+    from ..executor import Executor
+    return Executor(jobs=jobs, scheduler=scheduler), True
+
+
 def run_file(rf: RequirementFile, out_dir: str | Path, *, jobs: int | None = None,
-             progress: Callable[[str], None] | None = None, ssp: str | None = None
-             ) -> FileOutcome:
-    """Nominal run, sweep points and search of a bound requirement file; logs under
-    ``out_dir/runs/``. ``ssp``: the system to run (default :func:`resolve_system`)."""
-    jobs = jobs or default_jobs()
+             progress: Callable[[str], None] | None = None, ssp: str | None = None,
+             scheduler: str | None = None, executor=None, keep_logs: str = "worst",
+             samples: int | None = None) -> FileOutcome:
+    """Nominal run, sweep points, search and campaign of a bound requirement file; logs
+    under ``out_dir/runs/``. ``ssp``: the system to run (default :func:`resolve_system`).
+    Runs go through ``executor`` (:class:`verifier.executor.Executor`; default one made of
+    ``jobs`` and ``scheduler``). ``keep_logs``: which logs of sweep, search and campaign
+    runs stay (:func:`kept_runs`; the nominal run's always does). ``samples`` overrides the
+    campaign's sample count. Ctrl-C during the sweep, search or campaign returns what
+    finished, with ``complete = False``."""
+    ex, owned = _executor(executor, jobs, scheduler)
+    try:
+        return _run_file(rf, out_dir, ex, progress, ssp, keep_logs, samples)
+    finally:
+        if owned:
+            ex.close()
+
+
+def _run_file(rf, out_dir, ex, progress, ssp, keep_logs, samples) -> FileOutcome:
     ssp = ssp or resolve_system(rf)
-    runs = Path(out_dir) / "runs"
+    runs = (Path(out_dir) / "runs").absolute()
     say = progress or (lambda msg: None)
     traces = trace_signals(rf)
+    keeper = LogKeeper(keep_logs)
+    path = str(Path(rf.path).absolute())   # workers may run elsewhere (another cwd)
 
-    def task(name, values, only=None, keep=True):
-        return ((rf.path, rf.text), name, values, str(runs / f"{name}.mcap"), only, keep,
-                traces, ssp, rf.design)
+    def task(name, values, only=None, keep=True, log=True):
+        log_path = str(runs / f"{name}.mcap") if log else None
+        return ((path, rf.text), name, values, log_path, only, keep, traces, ssp,
+                rf.design)
 
+    nominal = _run_many([task("nominal", {})], ex, None)[0]
+    say(f"{rf.stem}: nominal {'pass' if nominal.passed else 'FAIL'}")
     points = sweep_points(rf.sweep) if rf.sweep else []
-    tasks = [task("nominal", {})]
-    tasks += [task(f"sweep-{i:03d}-{_slug(v)}", v) for i, v in enumerate(points)]
+    tasks = [task(f"sweep-{i:03d}-{_slug(v)}", v, log=keeper.writes_logs)
+             for i, v in enumerate(points)]
     total = len(tasks)
-    done = [0]
+    count = [0]
 
-    def tick(outcome: RunOutcome):
-        done[0] += 1
+    def tick(i, outcome: RunOutcome):
+        keeper.add(i, outcome)
+        count[0] += 1
         verdict = "pass" if outcome.passed else "FAIL"
-        say(f"[{done[0]}/{total}] {rf.stem}: {outcome.name} {verdict}")
+        say(f"[{count[0]}/{total}] {rf.stem}: {outcome.name} {verdict}")
 
-    outcomes = _run_many(tasks, jobs, tick)
-    search = run_search(rf, runs, jobs=jobs, progress=say, ssp=ssp) if rf.search else None
+    complete = True
+    sweep: list[RunOutcome] = []
+    if tasks:
+        mapped = ex.map(_worker, tasks, progress=lambda i, v: tick(i, _checked(v)))
+        sweep = [o for o, d in zip(mapped.results, mapped.done) if d]
+        complete = mapped.complete
+    search = campaign = None
+    if rf.search and complete:
+        search = run_search(rf, runs, executor=ex, progress=say, ssp=ssp, keep_logs=keep_logs)
+        complete = search.complete
+    if getattr(rf, "campaign", None) is not None and complete:
+        from .campaign import run_campaign
+        campaign = run_campaign(rf, runs, executor=ex, progress=say, ssp=ssp,
+                                keep_logs=keep_logs, samples=samples)
+        complete = campaign.complete
     # the whole-file SHA-256 of each log changes with every rerun (wall-clock record): kept
     # beside the logs, not in the reports
-    logs = [o.log for o in outcomes if o.log]
+    logs = [o.log for o in [nominal, *sweep] if o.log]
     logs += [e["log"] for e in (search.evaluations if search else ()) if e.get("log")]
+    logs += [o.log for o in (campaign.outcomes if campaign else ()) if o is not None and o.log]
     write_sha256sums(runs, logs)
-    return FileOutcome(rf, outcomes[0], outcomes[1:], search)
+    return FileOutcome(rf, nominal, sweep, search, campaign=campaign, complete=complete)
 
 
-def run_search(rf: RequirementFile, runs_dir: Path, *, jobs: int,
-               progress: Callable[[str], None] | None = None, ssp: str | None = None
-               ) -> SearchOutcome:
+def _checked(value):
+    if isinstance(value, _Failure):
+        value.reraise()
+    return value
+
+
+def run_search(rf: RequirementFile, runs_dir: Path, *, executor,
+               progress: Callable[[str], None] | None = None, ssp: str | None = None,
+               keep_logs: str = "worst") -> SearchOutcome:
     s = rf.search
     assert s is not None
     from ..units import ureg
@@ -431,6 +600,12 @@ def run_search(rf: RequirementFile, runs_dir: Path, *, jobs: int,
     evaluations: dict[float, dict] = {}
     wall_times: dict[str, float] = {}
     name_of: dict[float, str] = {}
+    keeper = LogKeeper(keep_logs)
+    runs_by_value: dict[float, RunOutcome] = {}
+    path = str(Path(rf.path).absolute())
+
+    class _Stopped(Exception):
+        pass
 
     def evaluate(values_si: list[float]):
         fresh = [v for v in values_si if v not in evaluations]
@@ -438,10 +613,17 @@ def run_search(rf: RequirementFile, runs_dir: Path, *, jobs: int,
         for v in fresh:
             text = f"{to_unit(v):.12g} {s.unit_text}"
             name = name_of[v] = f"search-{_slug({s.parameter: text})}"
-            tasks.append(((rf.path, rf.text), name, {s.parameter: text},
-                          str(runs_dir / f"{name}.mcap"),
-                          s.requirements, False, (), ssp, rf.design))
-        for v, out in zip(fresh, _run_many(tasks, jobs, None)):
+            log = str(Path(runs_dir).absolute() / f"{name}.mcap") if keeper.writes_logs else None
+            tasks.append(((path, rf.text), name, {s.parameter: text}, log, s.requirements,
+                          False, (), ssp, rf.design))
+        mapped = executor.map(_worker, tasks)
+        for v, out, done in zip(fresh, mapped.results, mapped.done):
+            if not done:
+                continue
+            out = _checked(out)
+            # keep-logs ranks the search's runs in value order (deterministic, whatever the
+            # order in which rounds finish)
+            runs_by_value[v] = out
             evaluations[v] = {"value": to_unit(v), "passed": out.passed, "status": out.status,
                               "margins": {r.id: r.margin for r in out.results},
                               "failed": [r.id for r in out.results if not r.passed],
@@ -450,8 +632,29 @@ def run_search(rf: RequirementFile, runs_dir: Path, *, jobs: int,
             wall_times[name_of[v]] = out.wall_time
             say(f"search {s.parameter} = {to_unit(v):.6g} {s.unit}: "
                 f"{'pass' if out.passed else 'FAIL'}")
+        if not mapped.complete:
+            raise _Stopped
         return [evaluations[v]["passed"] for v in values_si]
 
+    try:
+        outcome = _bisect(s, evaluate, to_unit)
+    except _Stopped:
+        outcome = SearchOutcome(parameter=s.parameter, unit=s.unit, minimum=to_unit(s.minimum),
+                                resolution=to_unit(s.resolution), found=None, first_fail=None,
+                                passed=False, evaluations=[], text=s.text, source=s.source,
+                                complete=False)
+    # which logs stay: ranked once at the end, in value order
+    ordered = sorted(runs_by_value)
+    for i, v in enumerate(ordered):
+        keeper.add(i, runs_by_value[v])
+    for v in ordered:
+        evaluations[v]["log"] = runs_by_value[v].log
+    outcome.evaluations = [evaluations[v] for v in ordered]
+    outcome.wall_times = wall_times
+    return outcome
+
+
+def _bisect(s, evaluate, to_unit) -> SearchOutcome:
     lo, hi = s.low, s.high
     ok_lo, ok_hi = evaluate([lo, hi])
     non_monotone = False
@@ -481,6 +684,5 @@ def run_search(rf: RequirementFile, runs_dir: Path, *, jobs: int,
                          found=None if found is None else to_unit(found),
                          first_fail=None if first_fail is None else to_unit(first_fail),
                          passed=bool(passed),
-                         evaluations=[evaluations[v] for v in sorted(evaluations)],
-                         non_monotone=non_monotone, text=s.text, source=s.source,
-                         wall_times=wall_times)
+                         evaluations=[], non_monotone=non_monotone, text=s.text,
+                         source=s.source)

@@ -1,0 +1,167 @@
+"""Campaigns on dask.distributed, on the real closed loop: a scheduler and two worker
+processes started here on localhost give the same results.json as the embedded
+LocalCluster and as --jobs 1; a worker that dies costs only its batch; Ctrl-C leaves a valid
+report marked incomplete."""
+
+import json
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from verifier.cli import main
+from verifier.executor import Executor
+
+ROOT = Path(__file__).resolve().parents[1]
+
+CAMPAIGN = """\
+id: short_campaign
+title: Short push campaign
+source: test
+scenario:
+  duration: 1.5 s
+  step: 1 ms
+  seed: 1
+  setpoint: {kind: constant, value: 0 m}
+  push: {time: 0.3 s, force: 2 N, duration: 0.1 s}
+campaign:
+  samples: 6
+  sampler: sobol
+  seed: 7
+  vary:
+    vehicle.chassis.mass: {normal: {std: 5 %}}
+    parameters.sensors.gyro_bias: {normal: {mean: 0 deg/s, std: 0.5 deg/s}}
+    push.force: {uniform: {low: 0.5 N, high: 4 N}}
+  pass_probability: 0.5
+  confidence: 0.9
+requirements:
+  - id: upright
+    text: The vehicle does not fall.
+    no_event: {signal: plant.fallen}
+  - id: wheel-speed
+    text: The gearbox output stays below 110 rpm.
+    always: {signal: plant.gearbox_speed_rpm, abs: true, below: 110 rpm}
+"""
+
+
+def _start(cmd, cwd, log):
+    return subprocess.Popen(cmd, cwd=cwd, stdout=log, stderr=subprocess.STDOUT,
+                            start_new_session=True)
+
+
+def _wait_for_workers(address: str, n: int, timeout: float = 120.0):
+    from distributed import Client
+    with Client(address, timeout="60s") as client:
+        client.wait_for_workers(n, timeout=timeout)
+
+
+def test_external_cluster_localcluster_and_one_job_give_the_same_results(tmp_path):
+    path = tmp_path / "campaign.yaml"
+    path.write_text(CAMPAIGN)
+    out = tmp_path / "out"
+    results = {}
+    # --jobs 1 (in this process) and the embedded LocalCluster of two processes
+    for name, args in (("jobs1", ["--jobs", "1"]), ("local", ["--jobs", "2"])):
+        assert main([str(path), "--out", str(out), "--keep-logs", "all", *args]) == 0
+        results[name] = (out / "results.json").read_bytes()
+    # a real scheduler and two worker processes, in another working directory
+    wd = tmp_path / "cluster"
+    wd.mkdir()
+    sched_file = wd / "scheduler.json"
+    procs = []
+    with open(wd / "cluster.log", "wb") as log:
+        try:
+            procs.append(_start([sys.executable, "-m", "distributed.cli.dask_scheduler",
+                                 "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
+                                 "--scheduler-file", str(sched_file)], wd, log))
+            deadline = time.monotonic() + 120
+            while not sched_file.exists() and time.monotonic() < deadline:
+                time.sleep(0.2)
+            address = json.loads(sched_file.read_text())["address"]
+            for _ in range(2):
+                procs.append(_start([sys.executable, "-m", "distributed.cli.dask_worker",
+                                     address, "--nthreads", "1", "--nworkers", "1",
+                                     "--no-dashboard", "--host", "127.0.0.1"], wd, log))
+            _wait_for_workers(address, 2)
+            assert main([str(path), "--out", str(out), "--keep-logs", "all",
+                         "--scheduler", address]) == 0
+            results["external"] = (out / "results.json").read_bytes()
+        finally:
+            for p in procs[::-1]:
+                p.send_signal(signal.SIGTERM)
+            for p in procs[::-1]:
+                try:
+                    p.wait(timeout=30)
+                except subprocess.TimeoutExpired:
+                    p.kill()
+    assert results["jobs1"] == results["local"] == results["external"]
+    res = json.loads(results["jobs1"])
+    c = res["campaign"]
+    assert c["samples"] == c["requested"] == 6 and c["complete"]
+    assert len(c["runs"]) == 6 and all(r["log"] for r in c["runs"])
+    # the interval is the exact one for the observed count (checked in test_campaign_stats)
+    assert c["pass_probability"]["estimate"] == c["passed"] / 6
+    # physics, not the code's own numbers: the wheels must turn faster to catch a harder
+    # push, so the wheel-speed margin falls with the push force more than with anything else
+    ws = next(r for r in c["requirements"] if r["id"] == "wheel-speed")
+    top = ws["sensitivity"][0]
+    assert top["parameter"] == "push.force" and top["rank_correlation"] < -0.5
+    # each sample's varied values are in the run's own log metadata (the scenario text)
+    from verifier.log.reader import read_log
+    run = c["runs"][3]
+    log = read_log(run["log"])
+    assert run["values"]["push.force"] in str(log.metadata)
+
+
+def die_once(arg):
+    """Kills its worker process the first time it sees item 3 (a marker file remembers)."""
+    item, marker = arg
+    if item == 3 and not os.path.exists(marker):
+        Path(marker).write_text("died")
+        os._exit(1)
+    return item * item
+
+
+def test_a_dead_worker_costs_only_its_batch_which_is_retried(tmp_path):
+    marker = str(tmp_path / "died")
+    items = [(i, marker) for i in range(8)]
+    with Executor(jobs=2) as ex:
+        done = ex.map(die_once, items, batch_size=2)
+    assert Path(marker).exists()            # a worker really died
+    assert done.complete and done.results == [i * i for i in range(8)]
+
+
+def test_ctrl_c_writes_a_valid_report_marked_incomplete(tmp_path):
+    path = tmp_path / "campaign.yaml"
+    path.write_text(CAMPAIGN.replace("samples: 6", "samples: 60"))
+    out = tmp_path / "out"
+    proc = subprocess.Popen([sys.executable, "-m", "verifier.cli", str(path), "--out", str(out),
+                             "--jobs", "1"], cwd=tmp_path, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    seen = []
+    deadline = time.monotonic() + 300
+    for line in proc.stdout:
+        seen.append(line)
+        m = re.search(r"\[(\d+)/60\]", line)
+        if m and int(m.group(1)) >= 2:
+            break
+        assert time.monotonic() < deadline, "".join(seen)
+    proc.send_signal(signal.SIGINT)
+    stdout, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 130, stdout + stderr
+    assert "interrupted" in stderr and "Traceback" not in stderr
+    res = json.loads((out / "results.json").read_text())
+    c = res["campaign"]
+    assert res["complete"] is False and res["passed"] is False
+    assert c["verdict"] == "incomplete" and 2 <= c["samples"] < 60 and c["requested"] == 60
+    finished = [r for r in c["runs"] if r is not None]
+    assert len(finished) == c["samples"]
+    assert "incomplete" in (out / "report.md").read_text().lower()
+    for r in finished:   # every finished run's kept log is readable
+        if r["log"]:
+            assert Path(r["log"]).is_file()

@@ -1,0 +1,104 @@
+"""The campaign block: bad input is one line naming file, line, field (never the schema's
+"is not valid under any of the given schemas"); relative values resolve against the nominal
+vehicle, FMU parameters and scenario; --samples overrides the count."""
+
+import pytest
+
+from verifier.cli import main
+from verifier.errors import InputError
+from verifier.requirements.loader import requirement_file_from_text
+
+BASE = """\
+id: camp
+title: campaign
+source: test
+scenario:
+  duration: 1 s
+  setpoint: {kind: constant, value: 0 m}
+  push: {time: 0.3 s, force: 2 N, duration: 0.1 s}
+campaign:
+  samples: 6
+  sampler: sobol
+  seed: 7
+  vary:
+    vehicle.chassis.mass: {normal: {std: 5 %}}
+    parameters.sensors.gyro_bias: {normal: {mean: 0 deg/s, std: 0.5 deg/s}}
+    push.force: {uniform: {low: -20 %, high: +20 %}}
+    design.u_max: {log-normal: {sigma: 0.1}}
+  pass_probability: 0.9
+requirements:
+  - id: upright
+    text: does not fall
+    no_event: {signal: plant.fallen}
+"""
+
+BAD = [
+    ("vehicle.chassis.mass: {normal: {std: 5 %}}", "vehicle.chassis.mass: {gaussian: {std: 5 %}}",
+     13, "campaign.vary.vehicle.chassis.mass.gaussian", "unknown distribution 'gaussian'"),
+    ("vehicle.chassis.mass: {normal: {std: 5 %}}", "vehicle.chassis.mass: 5 %",
+     13, "campaign.vary.vehicle.chassis.mass", "expected one distribution"),
+    ("vehicle.chassis.mass: {normal: {std: 5 %}}",
+     "vehicle.chassis.mass: {normal: {std: 5 %}, uniform: {low: 1 kg, high: 2 kg}}",
+     13, "campaign.vary.vehicle.chassis.mass", "got 2 keys (normal, uniform)"),
+    ("vehicle.chassis.mass: {normal: {std: 5 %}}", "vehicle.chassis.mass: {normal: {sd: 5 %}}",
+     13, "campaign.vary.vehicle.chassis.mass.normal.sd", "did you mean 'std'"),
+    ("vehicle.chassis.mass: {normal: {std: 5 %}}", "vehicle.chassis.mass: {normal: {std: 5 s}}",
+     13, "campaign.vary.vehicle.chassis.mass.normal.std", "cannot be converted to kg"),
+    ("vehicle.chassis.mass: {normal: {std: 5 %}}", "vehicle.chassis.mas: {normal: {std: 5 %}}",
+     13, "campaign.vary.vehicle.chassis.mas", "did you mean 'mass'"),
+    ("vehicle.chassis.mass: {normal: {std: 5 %}}", "vehicle.chassis.mass: {normal: {std: 0.02}}",
+     13, "campaign.vary.vehicle.chassis.mass.normal.std", "missing unit"),
+    ("parameters.sensors.gyro_bias: {normal: {mean: 0 deg/s, std: 0.5 deg/s}}",
+     "parameters.sensors.gyro_bias: {normal: {std: 5 %}}",
+     14, "campaign.vary.parameters.sensors.gyro_bias.normal.std", "nominal value of 0"),
+    ("push.force: {uniform: {low: -20 %, high: +20 %}}",
+     "push.forse: {uniform: {low: -20 %, high: +20 %}}", 15, "campaign.vary.push.forse",
+     "cannot sweep 'push.forse'"),
+    ("push.force: {uniform: {low: -20 %, high: +20 %}}",
+     "push.force: {uniform: {low: 20 %, high: -20 %}}", 15,
+     "campaign.vary.push.force.uniform.high", "must be above low"),
+    ("sampler: sobol", "sampler: sobl", 10, "campaign.sampler", "did you mean 'sobol'"),
+    ("pass_probability: 0.9", "pass_probability: 99 %", 17, "campaign.pass_probability",
+     "between 0 and 1"),
+    ("pass_probability: 0.9", "pass_probabilty: 0.9", 17, "campaign.pass_probabilty",
+     "did you mean 'pass_probability'"),
+    ("samples: 6", "samples: many", 9, "campaign.samples", "whole number of samples"),
+    ("design.u_max: {log-normal: {sigma: 0.1}}", "design.q: {log-normal: {sigma: 0.1}}",
+     16, "campaign.vary.design.q", "cannot vary design input 'q'"),
+    ("design.u_max: {log-normal: {sigma: 0.1}}", "seed: {uniform: {low: 1 s, high: 2 s}}",
+     16, "campaign.vary.seed.uniform", "takes integers"),
+]
+
+
+@pytest.mark.parametrize("old,new,line,field,words", BAD, ids=[b[1][:40] for b in BAD])
+def test_bad_campaign_is_located_and_says_what_to_write(old, new, line, field, words):
+    assert old in BASE
+    with pytest.raises(InputError) as info:
+        requirement_file_from_text(BASE.replace(old, new), "camp.yaml")
+    e = info.value
+    assert (e.file, e.line, e.field) == ("camp.yaml", line, field)
+    assert words in e.message and "is not valid under" not in e.message
+
+
+def test_relative_values_resolve_against_the_nominal_model():
+    rf = requirement_file_from_text(BASE, "camp.yaml")
+    d = {v.path: v for v in rf.campaign.vary}
+    # Table I: m_b = 0.5 kg; the push of the scenario 2 N; the paper's u_max 0.0153 N m
+    assert d["vehicle.chassis.mass"].params == {"mean": 0.5, "std": pytest.approx(0.025)}
+    assert d["push.force"].params == {"low": pytest.approx(1.6), "high": pytest.approx(2.4)}
+    assert d["design.u_max"].params["median"] == pytest.approx(0.0153)
+    bias = d["parameters.sensors.gyro_bias"]
+    assert bias.unit == "rad/s" and bias.params["std"] == pytest.approx(0.5 * 3.141592653589793 / 180)
+    values = rf.campaign.sample_values(4)
+    assert [v["seed"] for v in values] == [v["seed"] for v in rf.campaign.sample_values(4)]
+    assert len({v["seed"] for v in values}) == 4     # each sample its own noise seed
+
+
+def test_cli_bad_campaign_one_line_exit_2(tmp_path, capsys):
+    path = tmp_path / "c.yaml"
+    path.write_text(BASE.replace("sampler: sobol", "sampler: grid"))
+    assert main([str(path), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [f"error: {path}:10: campaign.sampler: 'grid' is not one of random, "
+                   "latin-hypercube, sobol"]
+    assert main([str(path), "--samples", "0"]) == 2

@@ -1,0 +1,209 @@
+"""Evaluate independent tasks on dask.distributed: the one execution path of sweeps, searches
+and campaigns (and of anything else that runs many closed-loop simulations).
+
+Entry point::
+
+    from verifier.executor import Executor
+    with Executor(jobs=2) as ex:                      # or Executor(scheduler="tcp://host:8786")
+        done = ex.map(fn, items, progress=callback)   # results in item order
+    done.results, done.complete, done.finished
+
+``fn`` must be a module-level function (workers import it by name) and ``items`` plain,
+picklable values (paths, quantity texts); ``fn(item)`` must depend on ``item`` alone, so the
+results are identical for any number of workers, any batch size and any completion order.
+For closed-loop runs use :func:`verifier.requirements.runs.run_tasks`, which maps the
+run-task tuples of a requirement file through this executor.
+
+Where the work runs:
+
+- ``scheduler`` (or the ``DASK_SCHEDULER_ADDRESS`` environment variable) names an existing
+  Dask cluster; its workers must import this package and see the same paths (requirement
+  files, the FMU cache, the report folder), e.g. workers on this machine or on a shared
+  file system;
+- otherwise an embedded ``LocalCluster`` of ``jobs`` worker processes, one thread each
+  (the FMUs are not thread-safe and the simulation is CPU-bound), started on the first
+  :meth:`Executor.map` and kept until :meth:`Executor.close`;
+- ``jobs == 1`` without a scheduler, or a single item, runs in this process: the same
+  function on the same items, without the start-up of a cluster.
+
+Items are sent in batches (one Dask task per batch, :func:`default_batch_size`) so the
+scheduler's per-task cost is shared. A worker that dies (killed, out of memory) costs only
+the batch it was running: the scheduler gives that batch to another worker (up to
+``distributed.scheduler.allowed-failures`` times, 3 by default). An exception raised by
+``fn`` is not retried (the same input fails the same way): it cancels the rest and is
+re-raised here. Ctrl-C (KeyboardInterrupt) cancels what is queued and returns what finished,
+with ``complete = False``, so the caller can write a report marked incomplete.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+from dataclasses import dataclass, field
+from typing import Any, Callable, Sequence
+
+#: environment variable naming an existing scheduler (the one Dask itself reads)
+SCHEDULER_ENV = "DASK_SCHEDULER_ADDRESS"
+
+
+def default_jobs() -> int:
+    """Cores this process may use."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - not Linux
+        return os.cpu_count() or 1
+
+
+def default_batch_size(n_items: int, workers: int) -> int:
+    """Items per Dask task: about four batches per worker (so a slow batch or a lost worker
+    delays the end little), at most 8 items (so progress and Ctrl-C stay responsive)."""
+    if n_items <= 0:
+        return 1
+    return max(1, min(8, n_items // (4 * max(1, workers))))
+
+
+@dataclass
+class Mapped:
+    """Outcome of :meth:`Executor.map`: ``results[i]`` is ``fn(items[i])``, or None for an
+    item that did not finish (only when ``complete`` is False)."""
+
+    results: list[Any]
+    complete: bool = True
+    finished: int = 0
+    done: list[bool] = field(default_factory=list)   #: which items finished
+
+    @property
+    def interrupted(self) -> bool:
+        return not self.complete
+
+
+def run_batch(fn: Callable, items: Sequence) -> list:
+    """One Dask task: ``fn`` on each item of the batch, in order (runs on a worker)."""
+    return [fn(item) for item in items]
+
+
+class Executor:
+    """Runs :meth:`map` on an embedded LocalCluster, an existing scheduler, or in process.
+
+    ``jobs``: worker processes of the embedded cluster (default: the number of cores);
+    ``scheduler``: address of an existing scheduler (default: ``$DASK_SCHEDULER_ADDRESS``);
+    ``batch_size``: items per task (default :func:`default_batch_size`)."""
+
+    def __init__(self, jobs: int | None = None, scheduler: str | None = None, *,
+                 batch_size: int | None = None):
+        if jobs is not None and jobs < 1:
+            raise ValueError(f"jobs must be at least 1, got {jobs}")
+        self.jobs = jobs or default_jobs()
+        env = os.environ.get(SCHEDULER_ENV, "").strip()
+        self.scheduler = scheduler or env or None
+        self.batch_size = batch_size
+        self._client = None
+        self._cluster = None
+
+    # ----------------------------------------------------------------------------------
+
+    def __enter__(self) -> "Executor":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def in_process(self, n_items: int) -> bool:
+        return self.scheduler is None and (self.jobs <= 1 or n_items <= 1)
+
+    def client(self):
+        """The Dask client (the cluster is started or connected on first use)."""
+        if self._client is None:
+            from distributed import Client, LocalCluster
+            if self.scheduler is not None:
+                try:
+                    self._client = Client(self.scheduler, timeout="10s")
+                except (OSError, TimeoutError) as exc:
+                    from .errors import InputError
+                    raise InputError(f"cannot connect to the Dask scheduler at "
+                                     f"{self.scheduler}: {exc}", field="--scheduler") from None
+            else:
+                self._cluster = LocalCluster(n_workers=self.jobs, threads_per_worker=1,
+                                             processes=True, dashboard_address=None,
+                                             silence_logs=logging.ERROR)
+                self._client = Client(self._cluster)
+        return self._client
+
+    def workers(self) -> int:
+        """Worker threads available (1 in process)."""
+        if self._client is None and self.scheduler is None:
+            return self.jobs
+        info = self.client().scheduler_info()
+        return max(1, sum(w.get("nthreads", 1) for w in info.get("workers", {}).values()))
+
+    def close(self) -> None:
+        client, cluster = self._client, self._cluster
+        self._client = self._cluster = None
+        # the cluster's shutdown chatter (closed streams of stopped workers) is not news
+        quiet = [logging.getLogger(n) for n in ("distributed", "tornado")]
+        levels = [lg.level for lg in quiet]
+        for lg in quiet:
+            lg.setLevel(logging.CRITICAL)
+        try:
+            if client is not None:
+                client.close()
+            if cluster is not None:
+                cluster.close()
+        finally:
+            for lg, level in zip(quiet, levels):
+                lg.setLevel(level)
+
+    # ----------------------------------------------------------------------------------
+
+    def map(self, fn: Callable, items: Sequence, *,
+            progress: Callable[[int, Any], None] | None = None,
+            batch_size: int | None = None) -> Mapped:
+        """``[fn(x) for x in items]`` on the cluster; ``progress(index, result)`` is called
+        here, in completion order, as each item's batch arrives."""
+        items = list(items)
+        n = len(items)
+        out = Mapped(results=[None] * n, complete=True, finished=0, done=[False] * n)
+
+        def take(i: int, value: Any) -> None:
+            out.results[i] = value
+            out.done[i] = True
+            out.finished += 1
+            if progress is not None:
+                progress(i, value)
+
+        if n == 0:
+            return out
+        if self.in_process(n):
+            try:
+                for i, item in enumerate(items):
+                    take(i, fn(item))
+            except KeyboardInterrupt:
+                out.complete = False
+            return out
+
+        client = self.client()
+        size = batch_size or self.batch_size or default_batch_size(n, self.workers())
+        from distributed import as_completed
+        futures = {}
+        for start in range(0, n, size):
+            idx = list(range(start, min(start + size, n)))
+            fut = client.submit(run_batch, fn, [items[i] for i in idx], pure=False)
+            futures[fut] = idx
+        try:
+            for fut in as_completed(list(futures)):
+                for i, value in zip(futures[fut], fut.result()):
+                    take(i, value)
+        except KeyboardInterrupt:
+            out.complete = False
+            self._cancel(futures)
+        except BaseException:
+            self._cancel(futures)
+            raise
+        return out
+
+    def _cancel(self, futures) -> None:
+        try:
+            self._client.cancel(list(futures), force=True)
+        except Exception:  # the cluster may already be going down (Ctrl-C reached it too)
+            pass
+
