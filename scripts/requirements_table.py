@@ -80,7 +80,26 @@ def table(results: list[dict]) -> str:
             lines.append(f"| {name} | search: largest {s['parameter']} passing (required ≥ "
                          f"{s['minimum']:g} {s['unit']}) | {_cell(s.get('source') or res['source'])} "
                          f"| {_verdict(s)} | {found} | — |")
+        c = res.get("campaign")
+        if c:
+            lines.append(campaign_row(name, res, c))
     return "\n".join(lines)
+
+
+def campaign_row(name: str, res: dict, c: dict) -> str:
+    """One row: samples passing, the pass probability with its interval, and the most
+    sensitive varied value."""
+    pp = c["pass_probability"]
+    verdict = {"pass": "pass", "fail": "**FAIL**", "incomplete": "**INCOMPLETE**"}[c["verdict"]]
+    sens = next((r["sensitivity"][0] for r in c["requirements"] if r["sensitivity"]
+                 and r["margin_percentiles"]), None)
+    detail = (f"{c['passed']}/{c['samples']} pass, P = {pp['estimate']:.3f} "
+              f"[{pp['low']:.3f}, {pp['high']:.3f}]")
+    if sens:
+        detail += f"; most sensitive: {sens['parameter']} ({sens['rank_correlation']:+.2f})"
+    return (f"| {name} | campaign: P(pass) ≥ {c['required']:g} at {pp['confidence']:g} "
+            f"confidence ({c['sampler']}, {len(c['vary'])} varied values) | "
+            f"{_cell(c.get('source') or res['source'])} | {verdict} | {_cell(detail)} | — |")
 
 
 def update_readme(readme: Path, text: str) -> None:

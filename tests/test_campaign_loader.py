@@ -102,3 +102,33 @@ def test_cli_bad_campaign_one_line_exit_2(tmp_path, capsys):
     assert err == [f"error: {path}:10: campaign.sampler: 'grid' is not one of random, "
                    "latin-hypercube, sobol"]
     assert main([str(path), "--samples", "0"]) == 2
+
+
+def _run(i, margin, passed=None):
+    from verifier.requirements.evaluate import RequirementResult
+    from verifier.requirements.runs import RunOutcome
+    ok = margin is not None and margin >= 0 if passed is None else passed
+    r = RequirementResult(id="m", text="", source="", check="always", signal="s",
+                          reference=None, passed=ok, margin=margin, unit="cm",
+                          worst_time=None, message="")
+    return RunOutcome(name=f"r{i}", values={}, status="completed", results=[r], log=None)
+
+
+def test_keep_logs_modes_and_pruning_as_runs_arrive(tmp_path):
+    from verifier.requirements.runs import LogKeeper, kept_runs
+    margins = [5.0, -1.0, 3.0, None, 8.0, 1.0, 2.0, 9.0, 4.0, 7.0]
+    runs = {i: _run(i, m) for i, m in enumerate(margins)}
+    assert kept_runs(runs, "none") == set()
+    assert kept_runs(runs, "all") == set(range(10))
+    assert kept_runs(runs, "failed") == {1, 3}
+    # failed ones, and the 5 lowest margins (a failure without a margin lowest of all)
+    assert kept_runs(runs, "worst") == {1, 3, 5, 6, 2}
+    # arriving one by one in any order, the keeper deletes exactly the logs not kept at the end
+    keeper = LogKeeper("worst")
+    for i in [7, 0, 9, 4, 2, 8, 6, 5, 3, 1]:
+        log = tmp_path / f"r{i}.mcap"
+        log.write_text("log")
+        runs[i].log = str(log)
+        keeper.add(i, runs[i])
+    assert {p.name for p in tmp_path.iterdir()} == {f"r{i}.mcap" for i in (1, 2, 3, 5, 6)}
+    assert [i for i, o in runs.items() if o.log] == [1, 2, 3, 5, 6]

@@ -87,13 +87,12 @@ class _Progress:
         self._last = 0.0
         if enabled_bar:
             from tqdm import tqdm
-            self.bar = tqdm(unit="run", leave=False, file=sys.stderr, dynamic_ncols=True,
-                            total=0)
+            self.bar = tqdm(unit="run", leave=False, file=sys.stderr, dynamic_ncols=True)
 
     def expect(self, n: int) -> None:
         """``n`` more runs are coming (the bar's total and ETA include them)."""
-        if self.bar is not None:
-            self.bar.total = (self.bar.total or 0) + n
+        if self.bar is not None:   # runs already counted (the nominal one) plus the n to come
+            self.bar.total = self.bar.n + n
             self.bar.refresh()
 
     def __call__(self, message: str, *, last: bool = True) -> None:
@@ -228,13 +227,11 @@ def _print_file(res: dict, out_dir: Path, progress) -> None:
                      + f", pass probability {pp['estimate']:.3f} "
                      f"[{pp['low']:.3f}, {pp['high']:.3f}] at {pp['confidence']:g} confidence, "
                      f"required >= {c['required']:g}")
-        if c["sensitivity"]:
-            top = c["requirements"] and next((r for r in c["requirements"] if r["sensitivity"]),
-                                             None)
-            if top:
-                s0 = top["sensitivity"][0]
-                lines.append(f"  most sensitive ({top['id']}): {s0['parameter']} "
-                             f"(rank correlation {s0['rank_correlation']:+.2f})")
+        for r in c["requirements"]:
+            s0 = r["sensitivity"][0] if r["sensitivity"] else None
+            if s0 and s0["rank_correlation"] != 0:
+                lines.append(f"  most sensitive for {r['id']}: {s0['parameter']} "
+                             f"(rank correlation with the margin {s0['rank_correlation']:+.2f})")
     if not res.get("complete", True):
         lines.append("  INCOMPLETE: interrupted; the reports hold the runs that finished")
     lines.append(f"  reports: {out_dir}/index.html, report.md, junit.xml, results.json")
