@@ -88,7 +88,7 @@ def main(argv=None) -> int:
     clusters = {}
     for n in (1, 2):
         cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                               dashboard_address=None)
+                               dashboard_address=":0")
         ex = Executor(scheduler=cluster.scheduler_address)
         ex.map(_worker, warm * n, batch_size=1)      # every worker loads file and FMUs
         clusters[n] = (cluster, ex)

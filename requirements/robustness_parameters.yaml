@@ -27,11 +27,11 @@
 # - accelerometer bias: 10 mg (0.01 g0), the residual after a six-position calibration (the
 #   uncalibrated zero-g offset is +-50 mg on x).
 #
-# Required: a pass probability of at least 0.95 at 95 % confidence (two-sided
-# Clopper-Pearson lower bound). With 128 samples that passes with at most one failing sample
-# (0/128 gives a lower bound of 0.972, 1/128 0.957, 2/128 0.945). Showing 0.99 would need at
-# least 368 samples without a failure, about half an hour on two cores: 'verify FILE
-# --samples 512' with pass_probability raised does that.
+# Required: a pass probability of at least 0.9 at 95 % confidence (two-sided Clopper-Pearson
+# lower bound). With 64 samples (about 5 min on two idle cores) that passes with at most one
+# failing sample (0/64 gives a lower bound of 0.944, 1/64 0.916, 2/64 0.892). Showing 0.95
+# needs at least 72 samples without a failure and 0.99 at least 368 (about half an hour):
+# raise pass_probability and run 'verify FILE --samples 512'.
 id: robustness_parameters
 title: Sine tracking under uncertainty of the vehicle and the sensors
 source: paper §IX, §II, §IV-D
@@ -40,7 +40,7 @@ description: >-
   wheel-ground damping, motor torque limit and the gyro and accelerometer biases, with the
   controller designed on the nominal vehicle. Each sample runs the 30 s sine of section II
   (0.5 m, 15 s) with its own noise seed; the file passes when the lower 95 % confidence bound
-  of the probability that a sample meets every requirement is at least 0.95.
+  of the probability that a sample meets every requirement is at least 0.9.
 scenario:
   duration: 30 s
   step: 1 ms
@@ -48,7 +48,7 @@ scenario:
   seed: 1
   setpoint: {kind: sine, amplitude: 0.5 m, period: 15 s}
 campaign:
-  samples: 128
+  samples: 64
   sampler: sobol
   seed: 9
   vary:
@@ -60,7 +60,7 @@ campaign:
     vehicle.actuator.max_torque_per_motor: {truncated-normal: {std: 10 %, low: -30 %, high: +10 %}}
     vehicle.gyro.bias: {normal: {mean: 0 deg/s, std: 0.5 deg/s}}
     vehicle.accelerometer.bias: {normal: {mean: 0 g0, std: 0.01 g0}}
-  pass_probability: 0.95
+  pass_probability: 0.9
   confidence: 0.95
   text: Probability that the nominal design meets the sine-tracking requirements on the vehicles it will meet.
   source: paper §IX

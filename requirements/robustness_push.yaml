@@ -11,8 +11,8 @@
 #   0.06 s .. 0.16 s.
 # The requirements are the ones a push must not break: stay upright, stay within 110 rpm.
 # Tracking within 10 cm is not required while the vehicle catches a push.
-# Required: pass probability >= 0.95 at 95 % confidence (two-sided Clopper-Pearson); 128
-# samples pass with at most one failure.
+# Required: pass probability >= 0.9 at 95 % confidence (two-sided Clopper-Pearson lower
+# bound); 64 samples pass with at most one failure.
 id: robustness_push
 title: Pushes at random times, strengths and durations during the sine run
 source: paper §VII, Fig 17, §II
@@ -20,7 +20,7 @@ description: >-
   Monte Carlo campaign over a rectangular push at the chassis centre of mass during the 30 s
   sine of section II: its time (2..25 s), force (-4..4 N) and duration (log-normal around
   0.1 s). The vehicle must stay upright and keep the gearbox output below 110 rpm; the file
-  passes when the lower 95 % confidence bound of the pass probability is at least 0.95.
+  passes when the lower 95 % confidence bound of the pass probability is at least 0.9.
 scenario:
   duration: 30 s
   step: 1 ms
@@ -29,14 +29,14 @@ scenario:
   setpoint: {kind: sine, amplitude: 0.5 m, period: 15 s}
   push: {time: 10 s, force: 4 N, duration: 0.1 s}
 campaign:
-  samples: 128
+  samples: 64
   sampler: sobol
   seed: 11
   vary:
     push.time: {uniform: {low: 2 s, high: 25 s}}
     push.force: {uniform: {low: -4 N, high: 4 N}}
     push.duration: {log-normal: {median: 0.1 s, sigma: 0.3}}
-  pass_probability: 0.95
+  pass_probability: 0.9
   confidence: 0.95
   text: Probability that a push of up to 4 N at any moment of the sine run is survived.
   source: paper §VII

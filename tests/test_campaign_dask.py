@@ -136,13 +136,16 @@ def test_a_dead_worker_costs_only_its_batch_which_is_retried(tmp_path):
     assert done.complete and done.results == [i * i for i in range(8)]
 
 
-def test_ctrl_c_writes_a_valid_report_marked_incomplete(tmp_path):
+@pytest.mark.parametrize("jobs", ["1", "2"])
+def test_ctrl_c_writes_a_valid_report_marked_incomplete(tmp_path, jobs):
+    """Ctrl-C at a terminal: SIGINT to the whole process group (the workers of the
+    LocalCluster too), after a few samples finished."""
     path = tmp_path / "campaign.yaml"
     path.write_text(CAMPAIGN.replace("samples: 6", "samples: 60"))
     out = tmp_path / "out"
     proc = subprocess.Popen([sys.executable, "-m", "verifier.cli", str(path), "--out", str(out),
-                             "--jobs", "1"], cwd=tmp_path, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+                             "--jobs", jobs], cwd=tmp_path, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, start_new_session=True)
     seen = []
     deadline = time.monotonic() + 300
     for line in proc.stdout:
@@ -151,10 +154,10 @@ def test_ctrl_c_writes_a_valid_report_marked_incomplete(tmp_path):
         if m and int(m.group(1)) >= 2:
             break
         assert time.monotonic() < deadline, "".join(seen)
-    proc.send_signal(signal.SIGINT)
+    os.killpg(proc.pid, signal.SIGINT)
     stdout, stderr = proc.communicate(timeout=120)
     assert proc.returncode == 130, stdout + stderr
-    assert "interrupted" in stderr and "Traceback" not in stderr
+    assert "interrupted" in stderr and "Traceback" not in stderr, stderr
     res = json.loads((out / "results.json").read_text())
     c = res["campaign"]
     assert res["complete"] is False and res["passed"] is False

@@ -82,6 +82,22 @@ def run_batch(fn: Callable, items: Sequence) -> list:
     return [fn(item) for item in items]
 
 
+def _worker_plugin_base():
+    from distributed.diagnostics.plugin import WorkerPlugin
+    return WorkerPlugin
+
+
+class _IgnoreInterrupt(_worker_plugin_base()):
+    """Worker plugin (also for workers restarted later): SIGINT is ignored on the worker, so
+    an interrupted run is cancelled by the client rather than killed with a traceback."""
+
+    def setup(self, worker):
+        import signal
+        import threading
+        if threading.current_thread() is threading.main_thread():
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 class Executor:
     """Runs :meth:`map` on an embedded LocalCluster, an existing scheduler, or in process.
 
@@ -124,9 +140,13 @@ class Executor:
                                      f"{self.scheduler}: {exc}", field="--scheduler") from None
             else:
                 self._cluster = LocalCluster(n_workers=self.jobs, threads_per_worker=1,
-                                             processes=True, dashboard_address=None,
+                                             processes=True, dashboard_address=":0",
                                              silence_logs=logging.ERROR)
                 self._client = Client(self._cluster)
+                # (dashboard on a free port: a fixed one may be taken by another cluster)
+                # Ctrl-C at a terminal reaches the whole process group: the embedded workers
+                # leave it to this process, which cancels them and writes the report
+                self._client.register_plugin(_IgnoreInterrupt(), name="verify-ignore-sigint")
         return self._client
 
     def workers(self) -> int:
