@@ -93,8 +93,8 @@ def campaign_row(name: str, res: dict, c: dict) -> str:
     verdict = {"pass": "pass", "fail": "**FAIL**", "incomplete": "**INCOMPLETE**"}[c["verdict"]]
     sens = next((r["sensitivity"][0] for r in c["requirements"] if r["sensitivity"]
                  and r["margin_percentiles"]), None)
-    detail = (f"{c['passed']}/{c['samples']} pass, P = {pp['estimate']:.3f} "
-              f"[{pp['low']:.3f}, {pp['high']:.3f}]")
+    est = "—" if pp["estimate"] is None else f"{pp['estimate']:.3f}"
+    detail = f"{c['passed']}/{c['samples']} pass, P = {est} [{pp['low']:.3f}, {pp['high']:.3f}]"
     if sens:
         detail += f"; most sensitive: {sens['parameter']} ({sens['rank_correlation']:+.2f})"
     return (f"| {name} | campaign: P(pass) ≥ {c['required']:g} at {pp['confidence']:g} "

@@ -132,3 +132,29 @@ def test_keep_logs_modes_and_pruning_as_runs_arrive(tmp_path):
         keeper.add(i, runs[i])
     assert {p.name for p in tmp_path.iterdir()} == {f"r{i}.mcap" for i in (1, 2, 3, 5, 6)}
     assert [i for i, o in runs.items() if o.log] == [1, 2, 3, 5, 6]
+
+
+def test_varied_vehicle_keeps_the_nominal_gains_varied_design_redesigns(tmp_path):
+    """What robustness means: a campaign's vehicle value changes the plant (and sensors),
+    the controller keeps the gains designed on the nominal vehicle; a design value
+    re-derives them. Read back from the parameter record of each run's log."""
+    from verifier.log.reader import read_log
+    from verifier.requirements.runs import resolve_system, run_point
+    from verifier.requirements.signals import default_catalog
+    rf = requirement_file_from_text(BASE.replace("duration: 1 s", "duration: 0.05 s")
+                                    .replace("time: 0.3 s", "time: 0.01 s")
+                                    .replace("duration: 0.1 s", "duration: 0.01 s"), "c.yaml")
+    rf.bind(default_catalog(rf.system))
+    ssp = resolve_system(rf)
+    params = {}
+    for name, values in (("nominal", {}), ("mass", {"vehicle.chassis.mass": "0.6 kg"}),
+                         ("umax", {"design.u_max": "0.03 N*m"})):
+        log = tmp_path / f"{name}.mcap"
+        run_point(rf, name, values, str(log), ssp=ssp)
+        params[name] = read_log(log).metadata["parameters"]
+    gains = [k for k in params["nominal"] if k.startswith("controller.K_")]
+    assert len(gains) == 4
+    assert float(params["mass"]["plant.m_b"]) == 0.6 and float(params["nominal"]["plant.m_b"]) == 0.5
+    assert all(params["mass"][k] == params["nominal"][k] for k in gains)
+    assert float(params["umax"]["plant.m_b"]) == 0.5
+    assert any(params["umax"][k] != params["nominal"][k] for k in gains)

@@ -49,3 +49,23 @@ def test_missing_markers_append_a_section(tmp_path):
 
 def test_no_results_is_an_error(tmp_path):
     assert table_mod.main(["--results", str(tmp_path), "--readme", str(tmp_path / "R.md")]) == 2
+
+
+def test_campaign_row(tmp_path):
+    d = tmp_path / "reports" / "c"
+    d.mkdir(parents=True)
+    res = {"file": "requirements/c.yaml", "source": "paper §IX", "passed": False,
+           "requirements": [], "sweep": None, "search": None,
+           "campaign": {"samples": 4, "requested": 4, "passed": 3, "required": 0.9,
+                        "verdict": "fail", "sampler": "sobol", "source": "paper §IX",
+                        "vary": [{"parameter": "push.force"}],
+                        "pass_probability": {"estimate": 0.75, "low": 0.194, "high": 0.994,
+                                             "confidence": 0.95},
+                        "requirements": [{"id": "w", "margin_percentiles": {"min": 1.0},
+                                          "sensitivity": [{"parameter": "push.force",
+                                                           "rank_correlation": -0.8}]}]}}
+    (d / "results.json").write_text(json.dumps(res))
+    text = table_mod.table(table_mod._load(tmp_path / "reports"))
+    assert ("| `c.yaml` | campaign: P(pass) ≥ 0.9 at 0.95 confidence (sobol, 1 varied values) | "
+            "paper §IX | **FAIL** | 3/4 pass, P = 0.750 [0.194, 0.994]; most sensitive: "
+            "push.force (-0.80) | — |") in text

@@ -224,8 +224,9 @@ def _print_file(res: dict, out_dir: Path, progress) -> None:
         lines.append(f"  {c['verdict'].upper() if c['verdict'] != 'pass' else 'pass'} campaign: "
                      f"{c['passed']}/{c['samples']} samples pass"
                      + ("" if c["complete"] else f" (of {c['requested']} requested)")
-                     + f", pass probability {pp['estimate']:.3f} "
-                     f"[{pp['low']:.3f}, {pp['high']:.3f}] at {pp['confidence']:g} confidence, "
+                     + (f", pass probability {pp['estimate']:.3f}" if pp["estimate"] is not None
+                        else "") +
+                     f" [{pp['low']:.3f}, {pp['high']:.3f}] at {pp['confidence']:g} confidence, "
                      f"required >= {c['required']:g}")
         for r in c["requirements"]:
             s0 = r["sensitivity"][0] if r["sensitivity"] else None

@@ -112,7 +112,9 @@ def campaign_html(c: dict) -> str:
         if r["sensitivity"]:
             top = r["sensitivity"][0]["parameter"]
             xs = [_number(run["values"].get(top)) for run in runs]
-            parts.append(_img(scatter_figure(xs, margins, top, r["id"], r["unit"]),
+            unit = next((v["unit"] for v in c["vary"] if v["parameter"] == top), "")
+            label = f"{top} [{unit}]" if unit else top
+            parts.append(_img(scatter_figure(xs, margins, label, r["id"], r["unit"]),
                               f"{r['id']} against {top}"))
         if r["worst"]:
             parts.append("<table><tr><th>sample</th><th>margin</th><th>values</th><th>log</th>"

@@ -33,7 +33,8 @@ class Interval:
     confidence: float
 
     def to_dict(self) -> dict:
-        return {"estimate": self.estimate, "low": self.low, "high": self.high,
+        est = self.estimate if math.isfinite(self.estimate) else None   # no samples
+        return {"estimate": est, "low": self.low, "high": self.high,
                 "confidence": self.confidence}
 
 
