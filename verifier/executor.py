@@ -82,20 +82,20 @@ def run_batch(fn: Callable, items: Sequence) -> list:
     return [fn(item) for item in items]
 
 
-def _worker_plugin_base():
-    from distributed.diagnostics.plugin import WorkerPlugin
-    return WorkerPlugin
-
-
-class _IgnoreInterrupt(_worker_plugin_base()):
+def _ignore_interrupt_plugin():
     """Worker plugin (also for workers restarted later): SIGINT is ignored on the worker, so
-    an interrupted run is cancelled by the client rather than killed with a traceback."""
+    an interrupted run is cancelled by the client rather than killed with a traceback.
+    Defined on first use: importing distributed costs a second, not needed in process."""
+    from distributed.diagnostics.plugin import WorkerPlugin
 
-    def setup(self, worker):
-        import signal
-        import threading
-        if threading.current_thread() is threading.main_thread():
-            signal.signal(signal.SIGINT, signal.SIG_IGN)
+    class IgnoreInterrupt(WorkerPlugin):
+        def setup(self, worker):
+            import signal
+            import threading
+            if threading.current_thread() is threading.main_thread():
+                signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+    return IgnoreInterrupt()
 
 
 class Executor:
@@ -146,7 +146,8 @@ class Executor:
                 # (dashboard on a free port: a fixed one may be taken by another cluster)
                 # Ctrl-C at a terminal reaches the whole process group: the embedded workers
                 # leave it to this process, which cancels them and writes the report
-                self._client.register_plugin(_IgnoreInterrupt(), name="verify-ignore-sigint")
+                self._client.register_plugin(_ignore_interrupt_plugin(),
+                                             name="verify-ignore-sigint")
         return self._client
 
     def workers(self) -> int:

@@ -284,8 +284,10 @@ def requirement_file_from_text(text: str, file: str = "<requirements>") -> Requi
     # the scenario parser's messages (with did-you-mean) are more precise than the schema's
     if isinstance(node.value, dict) and "scenario" in node.value:
         scenario = replace(parse_scenario(node, "scenario"), text=text)
-    from .campaign import parse_campaign, precheck_campaign
-    precheck_campaign(node)
+    has_campaign = isinstance(node.value, dict) and "campaign" in node.value
+    if has_campaign:   # scipy.stats is imported only for a file that has a campaign
+        from .campaign import precheck_campaign
+        precheck_campaign(node)
     validate(node)
     doc = node.value
     reqs = [_requirement(node, i, item, scenario) for i, item in enumerate(doc["requirements"])]
@@ -321,8 +323,10 @@ def requirement_file_from_text(text: str, file: str = "<requirements>") -> Requi
     if design is not None:
         from ..design.inputs import design_inputs_from_mapping
         design_inputs_from_mapping(design, node=node, path="design")
-    campaign = parse_campaign(node, scenario, vehicle, design, system) \
-        if "campaign" in doc else None
+    campaign = None
+    if has_campaign:
+        from .campaign import parse_campaign
+        campaign = parse_campaign(node, scenario, vehicle, design, system)
     return RequirementFile(path=file, id=doc["id"], title=doc["title"],
                            source=doc.get("source", ""), description=doc.get("description", ""),
                            scenario=scenario, requirements=reqs, sweep=sweep, search=search,
