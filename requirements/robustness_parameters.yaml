@@ -41,6 +41,13 @@ description: >-
   controller designed on the nominal vehicle. Each sample runs the 30 s sine of section II
   (0.5 m, 15 s) with its own noise seed; the file passes when the lower 95 % confidence bound
   of the probability that a sample meets every requirement is at least 0.9.
+expect: fail
+reason: >-
+  The nominal design meets the sine-tracking requirements on only about half of the vehicles
+  drawn (35 of 64 samples, 95 % interval 0.42 to 0.67, against the 0.9 required); the
+  wheel-ground damping decides it (rank correlation with the tracking margin -0.96): above
+  about the paper's 0.01 N m s/rad the tracking error exceeds 10 cm, above about 0.014 N m s/rad
+  the vehicle falls.
 scenario:
   duration: 30 s
   step: 1 ms

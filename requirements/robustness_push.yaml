@@ -21,6 +21,11 @@ description: >-
   sine of section II: its time (2..25 s), force (-4..4 N) and duration (log-normal around
   0.1 s). The vehicle must stay upright and keep the gearbox output below 110 rpm; the file
   passes when the lower 95 % confidence bound of the pass probability is at least 0.9.
+expect: fail
+reason: >-
+  Some pushes of up to 4 N during the sine run make the vehicle fall (the campaign lists
+  them), too many for the lower 95 % confidence bound of the pass probability to reach the
+  required 0.9.
 scenario:
   duration: 30 s
   step: 1 ms

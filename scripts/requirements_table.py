@@ -91,6 +91,8 @@ def campaign_row(name: str, res: dict, c: dict) -> str:
     sensitive varied value."""
     pp = c["pass_probability"]
     verdict = {"pass": "pass", "fail": "**FAIL**", "incomplete": "**INCOMPLETE**"}[c["verdict"]]
+    if c.get("classification") == "xfail":
+        verdict = _CELL["xfail"]
     sens = next((r["sensitivity"][0] for r in c["requirements"] if r["sensitivity"]
                  and r["margin_percentiles"]), None)
     est = "—" if pp["estimate"] is None else f"{pp['estimate']:.3f}"

@@ -60,7 +60,9 @@ def _wait_for_workers(address: str, n: int, timeout: float = 120.0):
         client.wait_for_workers(n, timeout=timeout)
 
 
-def test_external_cluster_localcluster_and_one_job_give_the_same_results(tmp_path):
+def test_external_cluster_localcluster_and_one_job_give_the_same_results(tmp_path, monkeypatch):
+    # the reports' wall-clock record fixed by the reproducible-builds convention
+    monkeypatch.setenv("SOURCE_DATE_EPOCH", "1700000000")
     path = tmp_path / "campaign.yaml"
     path.write_text(CAMPAIGN)
     out = tmp_path / "out"

@@ -158,3 +158,19 @@ def test_varied_vehicle_keeps_the_nominal_gains_varied_design_redesigns(tmp_path
     assert all(params["mass"][k] == params["nominal"][k] for k in gains)
     assert float(params["umax"]["plant.m_b"]) == 0.5
     assert any(params["umax"][k] != params["nominal"][k] for k in gains)
+
+
+@pytest.mark.parametrize("verdict,complete,reason,expected", [
+    ("fail", True, None, "fail"), ("fail", True, "known", "xfail"),
+    ("incomplete", False, "known", "fail"), ("pass", True, None, "pass")])
+def test_a_campaign_verdict_decides_the_file(verdict, complete, reason, expected):
+    """A failing campaign fails the file although every nominal requirement passes; only an
+    'expect: fail' excuses it, and never an interrupted one."""
+    from types import SimpleNamespace
+    from verifier.requirements.expect import classify
+    res = {"passed": verdict == "pass", "requirements": [
+        {"id": "a", "passed": True}], "sweep": None, "search": None,
+        "campaign": {"verdict": verdict, "complete": complete}}
+    rf = SimpleNamespace(expect_fail=reason, requirements=[SimpleNamespace(id="a",
+                                                                            expect_fail=None)])
+    assert classify(res, rf)["verdict"] == expected

@@ -221,7 +221,9 @@ def _print_file(res: dict, out_dir: Path, progress) -> None:
     c = res.get("campaign")
     if c:
         pp = c["pass_probability"]
-        lines.append(f"  {c['verdict'].upper() if c['verdict'] != 'pass' else 'pass'} campaign: "
+        word = "expected failure" if c.get("classification") == "xfail" else \
+            c["verdict"].upper() if c["verdict"] != "pass" else "pass"
+        lines.append(f"  {word} campaign: "
                      f"{c['passed']}/{c['samples']} samples pass"
                      + ("" if c["complete"] else f" (of {c['requested']} requested)")
                      + (f", pass probability {pp['estimate']:.3f}" if pp["estimate"] is not None

@@ -32,6 +32,8 @@ def _link(log: str | None, base: str = "runs/") -> str:
 
 
 def _verdict_word(c: dict) -> str:
+    if c.get("classification") == "xfail":
+        return f"expected failure ({c['expected_failure']})"
     return {"pass": "PASS", "fail": "FAIL", "incomplete": "INCOMPLETE"}[c["verdict"]]
 
 
@@ -185,9 +187,15 @@ def campaign_junit(suite, counts, classname: str, c: dict, *, time: float = 0.0)
     statistics as properties, added to ``suite`` through the JUnit writer's own case maker."""
     from .junit import _case
 
+    xfail = c.get("classification") == "xfail"
+
     def case(name, stats: dict, failed: bool, message: str, t: float = 0.0):
         props = {k: None if v is None else str(v) for k, v in stats.items()}
-        if failed:
+        if failed and xfail:   # as the writer reports any expected failure
+            _case(suite, counts, classname, name, time=t, props=props, kind="skipped",
+                  message=f"expected failure: {c['expected_failure']}: {message}",
+                  err_type="xfail")
+        elif failed:
             _case(suite, counts, classname, name, time=t, props=props, kind="failure",
                   message=message, body=message, err_type="CampaignFailed")
         else:

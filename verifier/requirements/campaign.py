@@ -475,8 +475,12 @@ def summarise(out: CampaignOutcome, rf) -> None:
                   "passed": bool(res[k] is not None and res[k].passed),
                   "values": out.values[idx[k]], "log": runs[k].log}
                  for k in ranked[:WORST_LISTED]]
-        sens = rank_correlations(columns, margins) if any(m is not None for m in margins) \
-            or ok < len(res) else []
+        if req.check == "no_event":   # no margin: rank against passing
+            passes = [1.0 if r is not None and r.passed else 0.0 for r in res]
+            sens = rank_correlations(columns, passes) if 0 < ok < len(res) else []
+        else:
+            sens = rank_correlations(columns, margins) if any(
+                m is not None for m in margins) or ok < len(res) else []
         out.requirements.append(RequirementStats(
             id=req.id, unit=req.unit, samples=len(res), passed=ok,
             interval=clopper_pearson(ok, len(res), c.confidence),

@@ -68,12 +68,18 @@ def classify(res: dict, rf) -> dict:
         s["expected_failure"] = file_reason
         s["verdict"] = _case(s["passed"], file_reason)
         n_expected += s["verdict"] == XFAIL
+    c = res.get("campaign")
+    if c:   # the statistical verdict; an interrupted campaign is never excused
+        c["expected_failure"] = file_reason
+        c["classification"] = FAIL if not c["complete"] else \
+            _case(c["verdict"] == "pass", file_reason)
+        n_expected += c["classification"] == XFAIL
     raw_passed = bool(res["passed"])
     if file_reason and raw_passed:
         unexpected.append(f"the file is marked 'expect: fail' ({file_reason}) but every "
                           "requirement passes")
     excused = all(r["verdict"] in (PASS, XFAIL) for _, r in cases if r["verdict"] != XPASS) \
-        and (not s or s["verdict"] in OK)
+        and (not s or s["verdict"] in OK) and (not c or c["classification"] in OK)
     if res.get("metadata_issues") or not excused:
         verdict = FAIL
     elif unexpected:
