@@ -19,6 +19,7 @@ as a share of a sample's simulation time (target <= 5 % for 30 s runs).
 from __future__ import annotations
 
 import argparse
+import logging
 import os
 import statistics
 import sys
@@ -77,9 +78,9 @@ def main(argv=None) -> int:
     rf.bind(default_catalog(rf.system))
     ssp = resolve_system(rf)
     values = rf.campaign.sample_values(args.samples)
-    tasks = [(str(path), f"sample-{i}", v, None, None, False, (), ssp)
+    tasks = [((str(path), rf.text), f"sample-{i}", v, None, None, False, (), ssp)
              for i, v in enumerate(values)]
-    warm = [(str(path), "warm", values[0], None, None, False, (), ssp)]
+    warm = [((str(path), rf.text), "warm", values[0], None, None, False, (), ssp)]
 
     def direct():
         for t in tasks:
@@ -88,7 +89,7 @@ def main(argv=None) -> int:
     clusters = {}
     for n in (1, 2):
         cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                               dashboard_address=":0")
+                               dashboard_address=":0", silence_logs=logging.ERROR)
         ex = Executor(scheduler=cluster.scheduler_address)
         ex.map(_worker, warm * n, batch_size=1)      # every worker loads file and FMUs
         clusters[n] = (cluster, ex)
