@@ -78,9 +78,10 @@ def main(argv=None) -> int:
     rf.bind(default_catalog(rf.system))
     ssp = resolve_system(rf)
     values = rf.campaign.sample_values(args.samples)
-    tasks = [((str(path), rf.text), f"sample-{i}", v, None, None, False, (), ssp)
+    tasks = [((str(path), rf.text), f"sample-{i}", v, None, None, False, (), ssp,
+              rf.design)
              for i, v in enumerate(values)]
-    warm = [((str(path), rf.text), "warm", values[0], None, None, False, (), ssp)]
+    warm = [((str(path), rf.text), "warm", values[0], None, None, False, (), ssp, rf.design)]
 
     def direct():
         for t in tasks:

@@ -359,13 +359,14 @@ def run_points(rf: RequirementFile, points: list[tuple[str, dict, str | None]], 
 def run_tasks(tasks: list[tuple], executor, progress: Callable | None = None):
     """Evaluate a batch of closed-loop runs on ``executor`` (:class:`verifier.executor.Executor`).
 
-    Each task is a tuple ``(file, name, values, log, only, keep_plots, traces, ssp)``:
+    Each task is a tuple ``(file, name, values, log, only, keep_plots, traces, ssp, design)``:
     ``file`` an absolute path of a requirement file (each worker loads and binds it once),
     ``name`` the run's name, ``values`` ``{path: value text}`` replacements (sweep paths,
     ``vehicle.<section>.<key>``, ``design.<key>``; see :func:`run_point`), ``log`` an MCAP
     path or None, ``only`` requirement ids to evaluate (None: all), ``keep_plots`` and
     ``traces`` what the reports need (False, () for bulk runs), ``ssp`` the system
-    (:func:`resolve_system`). A run depends on its task alone (put a noise ``seed`` in
+    (:func:`resolve_system`), ``design`` the file's design (``rf.design``, or the one of
+    ``verify --design``). A run depends on its task alone (put a noise ``seed`` in
     ``values`` to vary it), so the results are the same on any cluster.
 
     Returns the :class:`verifier.executor.Mapped` whose ``results`` are RunOutcomes in task
