@@ -103,3 +103,18 @@ def test_fmu_ending_the_simulation_identical(tmp_path):
     rp, rc = runs["python"][0], runs["c"][0]
     assert rp.status == rc.status == "terminated" and rp.message == rc.message
     assert runs["python"][1] == runs["c"][1]
+
+
+def test_declared_stop_output(tmp_path):
+    # the stop condition is any declared Boolean output, here the toy gain's "positive"
+    # (y = -20 x > 0 with x0 = -1: true from the start, so both loops stop at once)
+    ssp = toy_ssp(tmp_path, {"plant": "integrator", "ctrl": "sampled"}, LOOP,
+                  parameters={"plant.x0": -1.0, "ctrl.k": -20.0})
+    runs = _both(tmp_path, "stop", Scenario(duration=0.5, step=1e-3), ssp=ssp,
+                 stop_when="ctrl.positive")
+    rp, rc = runs["python"][0], runs["c"][0]
+    assert rp.status == rc.status == "stopped" and rp.steps == rc.steps
+    assert rc.message.startswith("ctrl.positive became true at t = ")
+    assert runs["python"][1] == runs["c"][1]
+    with pytest.raises(InputError, match="did you mean 'positive'"):
+        simulate(Scenario(duration=0.01), ssp=ssp, stop_when="ctrl.positiv")

@@ -12,6 +12,7 @@
 
 from __future__ import annotations
 
+import math
 from functools import lru_cache
 from pathlib import Path
 from typing import Any
@@ -214,3 +215,111 @@ def export_ssp(fmus: dict[str, Path], out_path: str | Path,
     if parameters:
         add_parameters(structure, parameters)
     return write_ssp(structure, out_path)
+
+
+# ------------------------------------------------------------------------------------------
+# what the generic master is given for this system
+
+#: the closed loop's stop condition: Boolean output -> (run status and event kind, reason)
+STOP_OUTPUTS = {"plant.fallen": ("fallen", "the chassis touched the ground")}
+
+
+def stop_outputs(insts) -> dict[str, tuple[str, str]]:
+    """The declared stop outputs present in a system: ``insts`` maps instance names to
+    loaded FMUs (``.variables``); an output counts when its component has it as a Boolean
+    output (another system may reuse the name ``plant`` for something else)."""
+    out = {}
+    for key, value in STOP_OUTPUTS.items():
+        comp, _, var = key.partition(".")
+        v = insts[comp].variables.get(var) if comp in insts else None
+        if v is not None and v.causality == "output" and v.type == "Boolean":
+            out[key] = value
+    return out
+
+
+_DEFAULT_BUILD: dict[str, Path] = {}
+
+
+def default_ssp(build_dir: str | Path | None = None) -> Path:
+    """The closed loop's SSP: ``fmus/build/BalancingRobot.ssp`` if ``verify build`` made it
+    (current directory first, then the source tree), else the FMUs are built once into the
+    cache folder of :mod:`verifier.master.default_system` (the same folder for the same
+    sources in every process, built atomically). ``build_dir``: build into that folder
+    instead (once per process)."""
+    from ..master.default_system import SSP_NAME, build_into, cached_ssp
+
+    if build_dir is None:
+        from ..build.builder import FMUS_DIR
+        for candidate in (Path("fmus/build") / SSP_NAME, FMUS_DIR / "build" / SSP_NAME):
+            if candidate.is_file():
+                return candidate
+    key = str(build_dir)
+    if key not in _DEFAULT_BUILD or not _DEFAULT_BUILD[key].is_file():
+        _DEFAULT_BUILD[key] = build_into(Path(build_dir)) if build_dir else cached_ssp()
+    return _DEFAULT_BUILD[key]
+
+
+def model_parameters(components, vehicle=None, design=None) -> dict[str, Any]:
+    """Parameter values of the project's FMUs for another ``vehicle`` and/or ``design`` (the
+    start values their specs would give), so a run can use them without rebuilding.
+    ``components``: the instance names present in the system."""
+    from ..build.builder import model_spec, resolve_design, resolve_vehicle
+
+    v = resolve_vehicle(vehicle)
+    d = resolve_design(v, design)
+    out: dict[str, Any] = {}
+    for inst, model in COMPONENTS.items():
+        if inst not in components or model == "Scenario":
+            continue
+        for var in model_spec(model, v, d).variables:
+            if var.causality == "parameter":
+                out[f"{inst}.{var.name}"] = var.start
+    return out
+
+
+_GAINS = ("controller.K_", "controller.M_", "controller.Ad_", "controller.Bd_", "controller.C_")
+
+
+def design_for_period(insts, scenario: Scenario, overrides, vehicle, design):
+    """The design to use when a run changes ``controller.period``.
+
+    The Controller's gains were designed for the period it was built with; running it at
+    another period with those gains is a different, untested controller. So a run that sets
+    the period without setting any gain gets the whole LQG re-derived at that period (from
+    its vehicle and design inputs), exactly what ``verify build --period`` would compile in.
+    """
+    from ..scenario import override_value
+
+    if "controller" not in insts:
+        return design
+    keys: dict[str, Any] = dict(scenario.parameters)
+    for key, raw in (overrides or {}).items():
+        if key == "controller.period":
+            try:
+                keys[key] = override_value(raw)[0]
+            except ValueError:
+                return design  # reported with its field when the overrides are applied
+        else:
+            keys[key] = None
+    period = keys.get("controller.period")
+    if period is None or any(k.startswith(_GAINS) for k in keys):
+        return design
+    from ..build.builder import resolve_vehicle
+    from ..design import DesignInputs, design_controller
+
+    if not (isinstance(period, (int, float)) and math.isfinite(period) and period > 0):
+        return design  # the FMU refuses it with its own message
+    base = getattr(design, "inputs", None) or DesignInputs()
+    return design_controller(resolve_vehicle(vehicle), base.with_values(period=float(period)))
+
+
+
+
+def run_model_values(insts, scenario, overrides, vehicle, design) -> dict[str, Any]:
+    """``component.variable`` -> value (in the FMU variable's unit) of the closed loop's
+    parameters for another ``vehicle`` and/or ``design`` - with the controller re-derived
+    when the run changes ``controller.period`` - or {} when neither is given."""
+    design = design_for_period(insts, scenario, overrides, vehicle, design)
+    if vehicle is None and design is None:
+        return {}
+    return model_parameters(insts, vehicle, design)

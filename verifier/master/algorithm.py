@@ -1,0 +1,488 @@
+"""The algorithm of a run: the plan (buffers and routes in the scheme's order), the
+initialization, and the stepping by the selected kernel, chunk by chunk, with the observers
+(:mod:`verifier.master.observers`) watching.
+
+The stop condition is a declared Boolean output (``stop_outputs``: ``component.variable`` ->
+(status, reason)): the run ends cleanly after the step where it becomes true.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import json
+import platform as _platform
+import sys
+import time
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any
+
+from ..errors import InputError
+from ..log.data import Event
+from ..log.writer import (META_PARAMETERS, META_RUN, META_SCENARIO, META_SHA256, META_SIGNALS,
+                          META_VERSIONS)
+from ..names import did_you_mean
+from ..scenario import Scenario
+from .fmu import STATUS, FMUInstance, FMUStatusError, sha256
+from .loop import StepFailure, run_steps
+from .result import RunResult
+from .plan import TYPES, CompPlan, TypedBuffer
+
+#: communication points per chunk handed to the observers
+CHUNK_STEPS = 1024
+KERNELS = ("c", "python")
+KERNEL_ENV = "VERIFIER_KERNEL"
+
+
+def _kernel_choice(kernel: str | None) -> str:
+    import os
+
+    field = "kernel"
+    if kernel is None:
+        kernel = os.environ.get(KERNEL_ENV, "").strip() or "c"
+        field = KERNEL_ENV
+    if kernel not in KERNELS:
+        raise InputError(f"unknown kernel {kernel!r}; expected {' or '.join(KERNELS)}"
+                         f"{did_you_mean(kernel, KERNELS)}", field=field)
+    return kernel
+
+
+def make_plan(order, insts, connections, scheme, cut):
+    """CompPlans in ``order`` with buffers and routes."""
+    connected_inputs: dict[str, set[str]] = {n: set() for n in insts}
+    for c, sv, dv, f, o in connections:
+        connected_inputs[c.end_element].add(dv.name)
+    plans: dict[str, CompPlan] = {}
+    position = {name: i for i, name in enumerate(order)}
+    for name in order:
+        inst = insts[name]
+        bufs = {}
+        for t in TYPES:
+            outs = [v for v in inst.outputs() if v.type == t]
+            ins = [v for v in inst.inputs() if v.type == t and v.name in connected_inputs[name]]
+            bufs[t] = TypedBuffer(t, outs, ins)
+        plans[name] = CompPlan(name, inst, bufs)
+    for c, sv, dv, f, o in connections:
+        src, dst = plans[c.start_element], plans[c.end_element]
+        sb, db = src.buffers[sv.type], dst.buffers[dv.type]
+        # a source later in the order has not stepped when its destination does: its value
+        # is the one at t_k, the same at the start of the step (and logged as such)
+        later = position[c.start_element] >= position[c.end_element]
+        at_start = scheme == "jacobi" or later or (cut is not None and
+                                                   (c.start_element, c.end_element) in cut)
+        if f == 1.0 and o == 0.0:
+            route = (db.inp, db.index_in(dv.name), sb.out, sb.index_out(sv.name))
+            (dst.start_routes if at_start else dst.before_routes).append(route)
+        else:
+            route = (db.inp, db.index_in(dv.name), sb.out, sb.index_out(sv.name), f, o)
+            (dst.start_routes_tf if at_start else dst.before_routes_tf).append(route)
+    return [plans[n] for n in order]
+
+
+def init_graph(plans, insts, connections):
+    """Variables and dependencies resolved in initialization mode."""
+    nodes: list[str] = []
+    deps: dict[str, set[str]] = {}
+    connected = {}
+    for c, sv, dv, f, o in connections:
+        connected[c.end] = c.start
+    for p in plans:
+        inst = insts[p.name]
+        init_deps = inst.initial_dependencies()
+        my_inputs = [v.name for t in TYPES for v in p.buffers[t].inputs]
+        for t in TYPES:
+            for v in p.buffers[t].outputs:
+                key = f"{p.name}.{v.name}"
+                nodes.append(key)
+                d = init_deps.get(v.name, [])
+                d = my_inputs if d is None else [x for x in d if x in my_inputs]
+                deps[key] = {f"{p.name}.{x}" for x in d}
+        for name in my_inputs:
+            key = f"{p.name}.{name}"
+            nodes.append(key)
+            deps[key] = {connected[key]}
+    return nodes, deps
+
+
+def stop_flag(plans, stop_outputs: dict[str, tuple[str, str]]):
+    """(buffer, index, component, variable, status, reason) of the declared stop output, a
+    Boolean output ``component.variable`` (``stop_outputs``: name -> (status, reason)), or
+    None when none is declared."""
+    if not stop_outputs:
+        return None
+    if len(stop_outputs) > 1:
+        raise InputError(f"one stop output at most, got {', '.join(stop_outputs)}",
+                         field="stop_when")
+    (key, (status, reason)), = stop_outputs.items()
+    comp, _, var = key.partition(".")
+    by_name = {p.name: p for p in plans}
+    if comp not in by_name:
+        raise InputError(f"stop output {key}: unknown component '{comp}'"
+                         f"{did_you_mean(comp, by_name)}", field="stop_when")
+    b = by_name[comp].boolean
+    names = [v.name for v in b.outputs]
+    if var not in names:
+        raise InputError(f"stop output {key}: {comp} has no Boolean output '{var}'"
+                         f"{did_you_mean(var, names)}", field="stop_when")
+    return b.out, names.index(var), comp, var, status, reason
+
+
+class _Run:
+    def __init__(self, scenario, system, ssp_path, insts, plans, order, cut, scheme, h, t0, n,
+                 values, init_order, connections, observers, stop_flag, profile,
+                 kernel="c", log_path=None, recorder=None):
+        self.scenario, self.system, self.ssp_path = scenario, system, ssp_path
+        self.insts, self.plans, self.order, self.cut = insts, plans, order, cut
+        self.scheme, self.h, self.t0, self.n = scheme, h, t0, n
+        self.values, self.init_order, self.connections = values, init_order, connections
+        self.observers, self.stop_flag, self.profile = list(observers), stop_flag, profile
+        self.kernel, self.log_path, self.recorder = kernel, log_path, recorder
+        self.chunk_steps = CHUNK_STEPS
+        self.events: list[Event] = []
+        self.explicit: list[str] = []   #: parameters set by this run's scenario/overrides
+        self.warnings_seen = 0
+        self.fmu_time = 0.0
+        self.by_name = {p.name: p for p in plans}
+
+    # -- events ----------------------------------------------------------------------------
+    def event(self, t: float, kind: str, component: str = "", message: str = "") -> None:
+        ev = Event(t, kind, component, message)
+        self.events.append(ev)
+        for obs in self.observers:
+            obs.event(self, ev)
+
+    def on_warning(self, component: str, function: str, t: float) -> None:
+        self.warnings_seen += 1
+        if self.warnings_seen <= 20:
+            msg = self.insts[component].last_message().lstrip(": ")
+            self.event(t, "warning", component, f"{function} returned fmi2Warning"
+                       + (f": {msg}" if msg else ""))
+
+    # -- metadata --------------------------------------------------------------------------
+    def write_metadata(self, w) -> None:
+        sc = self.scenario
+        w.metadata(META_RUN, {
+            "status": "started", "scheme": self.scheme, "order": ",".join(self.order),
+            "cut": ",".join(f"{a}->{b}" for a, b in sorted(self.cut or ())),
+            "step_s": repr(self.h), "start_s": repr(self.t0),
+            "stop_s": repr(self.t0 + self.n * self.h), "steps": str(self.n),
+            # the file name only: a path would differ between machines and temp folders;
+            # the content is identified by its SHA-256 in the sha256 record
+            "seed": str(sc.seed), "ssp": self.ssp_path.name,
+            "time_grid": "t_k = start + k * step; log_time = round(t_k * 1e9) ns",
+        })
+        w.metadata(META_SCENARIO, {
+            "file": Path(sc.file).name if sc.file else "", "text": sc.text or "",
+            "parsed": json.dumps(_scenario_dict(sc), sort_keys=True),
+        })
+        hashes = {name: inst.sha256 for name, inst in self.insts.items()}
+        hashes["ssp"] = sha256(self.ssp_path)
+        w.metadata(META_SHA256, hashes)
+        w.metadata(META_VERSIONS, _versions())
+        w.metadata(META_PARAMETERS, {f"{c}.{v}": repr(val) for c, vs in self.values.items()
+                                     for v, val in sorted(vs.items())})
+        w.metadata(META_SIGNALS, {f"{p.name}.{v.name}": (v.unit or "")
+                                  for p in self.plans for v, _ in p.fields()})
+
+    # -- FMI calls outside the loop --------------------------------------------------------
+    def _call(self, inst: FMUInstance, what: str, status: int) -> None:
+        inst.call(what, status)
+        if status == 1:
+            self.on_warning(inst.name, what, self.t0)
+
+    def initialise(self) -> None:
+        t0, t_end = self.t0, self.t0 + self.n * self.h
+        for p in self.plans:
+            inst = p.inst
+            inst.instantiate()
+            self._call(inst, "fmi2SetupExperiment",
+                       inst.slave.fmi2SetupExperiment(inst.component, 0, 0.0, t0, 1, t_end))
+            self._set_values(inst, self.values[p.name], "before initialization")
+        for p in self.plans:
+            self._call(p.inst, "fmi2EnterInitializationMode",
+                       p.inst.slave.fmi2EnterInitializationMode(p.inst.component))
+        # direct feedthrough is resolved here only, in dependency order
+        connected = {c.end: (c, sv, f, o) for c, sv, dv, f, o in self.connections}
+        for key in self.init_order:
+            comp, _, var = key.partition(".")
+            p = self.by_name[comp]
+            inst = p.inst
+            v = inst.variables[var]
+            b = p.buffers[v.type]
+            if v.causality == "output":
+                i = b.index_out(var)
+                one = (b.out._type_ * 1)()
+                get = {"Real": inst.f_getReal, "Integer": inst.f_getInteger,
+                       "Boolean": inst.f_getBoolean}[v.type]
+                self._call(inst, f"fmi2Get{v.type}({var})",
+                           get(inst.component, (ctypes.c_uint * 1)(v.valueReference), 1, one))
+                b.out[i] = one[0]
+            else:
+                c, sv, f, o = connected[key]
+                src = self.by_name[c.start_element].buffers[sv.type]
+                value = src.out[src.index_out(sv.name)]
+                if f != 1.0 or o != 0.0:
+                    value = value * f + o
+                i = b.index_in(var)
+                b.inp[i] = value
+                setf = {"Real": inst.f_setReal, "Integer": inst.f_setInteger,
+                        "Boolean": inst.f_setBoolean}[v.type]
+                one = (b.inp._type_ * 1)(value)
+                self._call(inst, f"fmi2Set{v.type}({var})",
+                           setf(inst.component, (ctypes.c_uint * 1)(v.valueReference), 1, one))
+        for p in self.plans:
+            self._call(p.inst, "fmi2ExitInitializationMode",
+                       p.inst.slave.fmi2ExitInitializationMode(p.inst.component))
+        for p in self.plans:
+            inst = p.inst
+            for t, get in (("Real", inst.f_getReal), ("Integer", inst.f_getInteger),
+                           ("Boolean", inst.f_getBoolean)):
+                b = p.buffers[t]
+                if b.n_out:
+                    self._call(inst, f"fmi2Get{t}",
+                               get(inst.component, b.vr_out, b.n_out, b.out))
+        # point 0 of a "before" route input is its source's output at t_0, as read after
+        # initialization (an FMU may refine its outputs in fmi2ExitInitializationMode); only
+        # the buffer changes: the FMU gets the input's next value before it steps
+        for p in self.plans:
+            p.route_before()
+
+    def _set_values(self, inst: FMUInstance, values: dict[str, Any], when: str) -> None:
+        by_type: dict[str, list] = {"Real": [], "Integer": [], "Boolean": []}
+        for var, value in values.items():
+            v = inst.variables[var]
+            by_type[v.type].append((v.valueReference, value))
+        for t, setf, ct in (("Real", inst.f_setReal, ctypes.c_double),
+                            ("Integer", inst.f_setInteger, ctypes.c_int),
+                            ("Boolean", inst.f_setBoolean, ctypes.c_int)):
+            items = by_type[t]
+            if not items:
+                continue
+            vrs = (ctypes.c_uint * len(items))(*[vr for vr, _ in items])
+            vals = (ct * len(items))(*[int(bool(x)) if t == "Boolean" else x for _, x in items])
+            self._call(inst, f"fmi2Set{t} ({when})",
+                       setf(inst.component, vrs, len(items), vals))
+
+    def _install_profiler(self) -> None:
+        clock = time.perf_counter
+        run = self
+
+        def timed(f):
+            def call(*args):
+                t = clock()
+                st = f(*args)
+                run.fmu_time += clock() - t
+                return st
+            return call
+
+        for inst in self.insts.values():
+            for name in ("f_doStep", "f_getReal", "f_setReal", "f_getInteger", "f_setInteger",
+                         "f_getBoolean", "f_setBoolean"):
+                setattr(inst, name, timed(getattr(inst, name)))
+
+    # -- the run ---------------------------------------------------------------------------
+    def stepper(self):
+        """``run(k_first, k_end)`` of the selected kernel (see :func:`simulate`)."""
+        flag = self.stop_flag[:2] if self.stop_flag is not None else None
+        if self.kernel == "python":
+            if self.profile:
+                self._install_profiler()
+
+            def run(k_first, k_end):
+                return run_steps(self.plans, k_first, k_end, self.t0, self.h, self.on_warning,
+                                 flag)
+            return run
+        from .kernel import CKernel
+        ck = CKernel(self.plans, self.t0, self.h, self.on_warning, flag, self.profile)
+        self._ckernel = ck
+        return ck.run
+
+    def deliver(self, k0: int, rows: int) -> None:
+        for obs in self.observers:
+            obs.chunk(self, k0, rows)
+
+    def execute(self) -> RunResult:
+        status, message, k_reached = "completed", "", 0
+        failed: dict[str, int] = {}
+        end: dict[str, Any] = {}
+        rejected = False
+        chunk = min(self.chunk_steps, self.n)
+        for p in self.plans:
+            p.allocate_chunk(chunk + 1)
+        try:
+            for obs in self.observers:
+                obs.started(self)
+            try:
+                self.initialise()
+            except FMUStatusError as exc:
+                # before the first step an FMU has only seen parameter values (and initial
+                # inputs): a refusal is bad input, reported with the FMU's own reason, and
+                # no log is left behind
+                failed[exc.component] = exc.status
+                rejected = True
+                raise self.rejected_input(exc) from None
+            k0 = k_reached = 0
+            self._cpu0 = time.process_time()
+            stop_status = self.stop_flag[4] if self.stop_flag is not None else ""
+            if self.stop_flag is not None and self.stop_flag[0][self.stop_flag[1]]:
+                status = stop_status
+            else:
+                run = self.stepper()
+                while True:
+                    k_end = min(k0 + chunk, self.n)
+                    try:
+                        k_reached = run(k0, k_end)
+                    except StepFailure as exc:
+                        try:
+                            ended = self.terminated(exc, k0)
+                        except StepFailure as later:   # failed finishing the step
+                            ended, exc = None, later
+                        if ended is not None:
+                            return self._finish("terminated", ended[1], ended[0], failed, end)
+                        failed[exc.component] = exc.status
+                        t = self.t0 + exc.k * self.h
+                        msg = self.insts[exc.component].last_message().lstrip(": ")
+                        status = STATUS[exc.status].lower()
+                        message = (f"{exc.component}: {exc.function} at t = {t:.9g} s "
+                                   f"returned fmi2{STATUS[exc.status]}"
+                                   + (f": {msg}" if msg else ""))
+                        # every component not yet logged at point k is logged as it stands
+                        # (the start routes of step k are applied already)
+                        for p in self.plans[exc.position + (1 if exc.emitted else 0):]:
+                            p.capture(exc.k - k0)
+                        self.deliver(k0, exc.k - k0 + 1)
+                        self.event(t, status, exc.component, message)
+                        return self._finish(status, message, exc.k, failed, end)
+                    if k_reached < k_end:
+                        status = stop_status
+                    if k_reached < k_end or k_reached == self.n:
+                        break
+                    self.deliver(k0, k_end - k0)
+                    k0 = k_end
+            # the last communication point: its start routes, then every component as it is
+            t = self.t0 + k_reached * self.h
+            for p in self.plans:
+                p.route_start()
+            for p in self.plans:
+                p.capture(k_reached - k0)
+            self.deliver(k0, k_reached - k0 + 1)
+            if self.stop_flag is not None and status == stop_status:
+                _, _, comp, var, kind, reason = self.stop_flag
+                message = (f"{comp}.{var} became true at t = {t:.9g} s"
+                           + (f": {reason}" if reason else ""))
+                self.event(t, kind, comp, message)
+            return self._finish(status, message, k_reached, failed, end)
+        except BaseException as exc:
+            end.update({"status": "error", "message": f"master stopped: {exc!r}"})
+            raise
+        finally:
+            self._teardown(failed)
+            for obs in self.observers:
+                obs.ended(self, end or {"status": "error", "message": "unknown"},
+                          discard=rejected)
+
+    def terminated(self, exc: StepFailure, k0: int) -> tuple[int, str] | None:
+        """(communication point, message) when ``exc`` is an FMU ending the simulation
+        (fmi2Discard from fmi2DoStep and fmi2Terminated true): the run ends cleanly there,
+        every component logged up to that point (the chunk from point ``k0`` is handed to
+        the observers). None for a real failure."""
+        from .loop import complete_step
+
+        inst = self.insts[exc.component]
+        if exc.status != 2 or exc.function != "fmi2DoStep":
+            return None
+        reached = inst.terminated_at()
+        if reached is False:
+            return None
+        k, t_k = exc.k, self.t0 + exc.k * self.h
+        # the step is complete when the FMU says it reached t_k+1 (or does not say)
+        full = reached is None or reached >= t_k + self.h * (1 - 1e-6)
+        if full:
+            complete_step(self.plans, k, exc.position, self.t0, self.h, self.on_warning, k0)
+            k += 1
+            for p in self.plans:
+                p.route_start()
+            for p in self.plans:
+                p.capture(k - k0)
+        else:
+            for p in self.plans[exc.position + 1:]:
+                p.capture(k - k0)
+        self.deliver(k0, k - k0 + 1)
+        t = self.t0 + k * self.h
+        msg = inst.last_message().lstrip(": ")
+        message = f"terminated by {exc.component} at t = {t:.9g} s" + (f": {msg}" if msg else "")
+        self.event(t, "terminated", exc.component, message)
+        return k, message
+
+    def rejected_input(self, exc: FMUStatusError) -> InputError:
+        """InputError for an FMU that refused its values in initialization, naming the
+        values this run set on it and, for one scenario parameter, its file:line."""
+        comp = exc.component
+        reason = exc.message or f"{exc.function} returned fmi2{STATUS[exc.status]}"
+        mine = [k for k in self.explicit if k.partition(".")[0] == comp]
+        text = (f"{comp} rejected its parameter values at initialization "
+                f"({exc.function} returned fmi2{STATUS[exc.status]}): {reason}")
+        if mine:
+            text += f" (set for this run: {', '.join(mine)})"
+        in_file = [k for k in mine if k in self.scenario.parameters]
+        if len(in_file) == 1 and self.scenario.file:
+            return self.scenario.parameter_error(in_file[0], text)
+        return InputError(text, field=mine[0] if len(mine) == 1 else None)
+
+    def _finish(self, status, message, k_last, failed, end) -> RunResult:
+        loop_cpu = time.process_time() - getattr(self, "_cpu0", time.process_time())
+        if getattr(self, "_ckernel", None) is not None and self.profile:
+            self.fmu_time = self._ckernel.fmu_time.value
+        t_end = self.t0 + max(k_last, 0) * self.h
+        end.update({"status": status, "message": message, "end_time_s": repr(t_end),
+                    "steps_done": str(max(k_last, 0)),
+                    "failed_components": ",".join(sorted(failed))})
+        signals = self.recorder.signals(self, k_last + 1) if self.recorder else {}
+        return RunResult(signals=signals, status=status, events=list(self.events),
+                         scheme=self.scheme, order=list(self.order), step=self.h, start=self.t0,
+                         end_time=t_end, steps=max(k_last, 0), message=message,
+                         log=self.log_path, ssp=self.ssp_path,
+                         fmu_time=self.fmu_time if self.profile else None, loop_cpu=loop_cpu,
+                         parameters={f"{c}.{v}": val for c, vs in self.values.items()
+                                     for v, val in vs.items()})
+
+    def _teardown(self, failed: dict[str, int]) -> None:
+        for p in self.plans:
+            inst = p.inst
+            st = failed.get(p.name, 0)
+            if inst.component is None:
+                continue
+            if st >= 4:
+                # fmi2Fatal: no further call is allowed on the instance, not even free
+                inst.component = None
+                inst.slave = None
+                continue
+            if st < 3:
+                try:
+                    inst.slave.fmi2Terminate(inst.component)
+                except Exception:
+                    pass
+
+
+def _scenario_dict(sc: Scenario) -> dict:
+    d = asdict(sc)
+    for key in ("text", "file", "parameter_lines"):
+        d.pop(key, None)
+    return d
+
+
+def _versions() -> dict[str, str]:
+    from importlib.metadata import PackageNotFoundError, version
+
+    from .. import __version__
+
+    out = {"verifier": __version__, "python": sys.version.split()[0],
+           "platform": f"{_platform.system()}-{_platform.machine()}"}
+    for pkg in ("fmpy", "numpy", "mcap", "lxml", "pint", "PyYAML", "zstandard"):
+        try:
+            out[pkg] = version(pkg)
+        except PackageNotFoundError:
+            out[pkg] = "not installed"
+    return out
+
+
