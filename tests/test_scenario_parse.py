@@ -104,14 +104,16 @@ def test_parameters_map_to_fmus():
 
 
 def test_one_did_you_mean_helper():
+    import verifier.master.algorithm
+    import verifier.master.checks
     import verifier.master.graph
-    import verifier.master.run
     import verifier.scenario
     import verifier.system.closed_loop
     import verifier.system.ssp_read
     from verifier.names import did_you_mean
 
-    for module in (verifier.scenario, verifier.master.run, verifier.master.graph,
+    for module in (verifier.scenario, verifier.master.checks, verifier.master.algorithm,
+                   verifier.master.graph,
                    verifier.system.closed_loop, verifier.system.ssp_read):
         assert module.did_you_mean is did_you_mean, module.__name__
 

@@ -10,7 +10,18 @@ from functools import lru_cache
 
 import pint
 
-ureg = pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
+def _registry() -> pint.UnitRegistry:
+    # pint's parsed definitions cached on disk (":auto:", the user cache folder): building
+    # the registry from its text definitions is most of the tool's start-up. The cache is
+    # an optimisation only: if it cannot be read or written (read-only home, a file another
+    # process is writing), the registry is built from the definitions.
+    try:
+        return pint.UnitRegistry(autoconvert_offset_to_baseunit=True, cache_folder=":auto:")
+    except Exception:
+        return pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
+
+
+ureg = _registry()
 # Sensor datasheets count in least significant bits; a count is dimensionless.
 ureg.define("LSB = [] = lsb")
 ureg.define("count = []")
