@@ -19,8 +19,6 @@ from typing import Any
 
 from fmpy import read_model_description
 
-from ..master.variables import variable_records
-
 from ..errors import InputError, ToolError
 from ..names import did_you_mean
 from .model import Component, Connection, Connector, Parameter, SystemStructure, Unit
@@ -95,6 +93,7 @@ def structure_from_fmus(name: str, fmus: dict[str, Path],
     for inst, path in fmus.items():
         md = read_model_description(str(path), validate=False)
         comp = Component(name=inst, source=f"resources/{Path(path).name}", fmu_path=Path(path))
+        from ..master.variables import variable_records   # here: verifier.master imports this module
         for v in variable_records(md).values():   # units through declaredType too
             if v.causality in ("input", "output") and v.type in ("Real", "Integer", "Boolean"):
                 comp.connectors[v.name] = Connector(v.name, v.causality, v.type,
@@ -121,6 +120,7 @@ def structure_from_fmus(name: str, fmus: dict[str, Path],
 @lru_cache(maxsize=32)
 def _variables_cached(path: str, mtime: float) -> dict:
     md = read_model_description(path, validate=False)
+    from ..master.variables import variable_records   # here: verifier.master imports this module
     return variable_records(md)
 
 
