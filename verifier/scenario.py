@@ -40,7 +40,7 @@ import numpy as np
 from .errors import InputError
 from .names import did_you_mean
 from .units import UnitParseError, parse_quantity, ureg
-from .yamlfile import Node, load_yaml_text
+from .yamlfile import Node, load_yaml_text, read_text_file
 
 SCHEMES = ("gauss-seidel", "jacobi")
 DEFAULT_STEP = 1e-3
@@ -366,10 +366,7 @@ def load_scenario_file(path: str | Path) -> Scenario:
     """Load a YAML file whose top level has a ``scenario:`` block (other keys are ignored,
     so a requirements file works too). The file text is kept in ``Scenario.text``."""
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise InputError(f"cannot read file: {exc.strerror}", file=str(path)) from None
+    text = read_text_file(path)
     node = load_yaml_text(text, str(path))
     if not isinstance(node.value, dict) or "scenario" not in node.value:
         raise InputError("missing top-level 'scenario:' block", file=str(path), line=1)

@@ -42,7 +42,7 @@ import pint
 from ..errors import InputError
 from ..scenario import SETPOINT_KINDS, STATE_UNITS, Scenario, parse_scenario
 from ..units import UnitParseError, parse_quantity, ureg
-from ..yamlfile import Node, load_yaml_text
+from ..yamlfile import Node, load_yaml_text, read_text_file
 from .schema import CHECKS, precheck_requirements, validate
 from .signals import SignalCatalog, SignalInfo, fmi_unit_to_pint
 
@@ -270,11 +270,7 @@ class RequirementFile:
 def load_requirement_file(path: str | Path) -> RequirementFile:
     """Load and check a requirement file (stage 1). Raises InputError with file:line."""
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"cannot read file: {getattr(exc, 'strerror', None) or exc}",
-                         file=str(path)) from None
+    text = read_text_file(path)
     return requirement_file_from_text(text, str(path))
 
 

@@ -8,6 +8,7 @@ files; here its errors are mapped back to ``file:line`` through the line table o
 from __future__ import annotations
 
 import json
+import reprlib
 from functools import lru_cache
 from importlib import resources
 
@@ -75,21 +76,21 @@ def _describe(error) -> tuple[str, str]:
             key = path.rpartition(".")[2]
             unit = "s" if key in _TIME_FIELDS else "<unit>"
             return path, f"missing unit: write the quantity with its unit, e.g. '{inst} {unit}'"
-        return path, f"expected a quantity with a unit (e.g. '10 cm'), got {inst!r}"
+        return path, f"expected a quantity with a unit (e.g. '10 cm'), got {_brief(inst)}"
     if v == "type":
         want = sch.get("type")
         want = " or ".join(want) if isinstance(want, list) else want
         names = {"object": "a mapping", "array": "a list", "string": "a text",
                  "integer": "an integer", "number": "a number", "boolean": "true or false"}
-        return path, f"expected {names.get(want, want)}, got {inst!r}"
+        return path, f"expected {names.get(want, want)}, got {_brief(inst)}"
     if v == "enum":
         options = [str(o) for o in sch.get("enum", [])]
-        return path, (f"'{inst}' is not one of {', '.join(options)}"
+        return path, (f"'{_clip(str(inst), 80)}' is not one of {', '.join(options)}"
                       f"{did_you_mean(str(inst), options)}")
     if v == "pattern":
         if "component.variable" in str(sch.get("description", "")):
-            return path, f"'{inst}' is not a signal name 'component.variable' (e.g. plant.x_t)"
-        return path, f"'{inst}' is not a valid identifier (letters, digits, '_', '-', '.')"
+            return path, f"'{_clip(str(inst), 80)}' is not a signal name 'component.variable' (e.g. plant.x_t)"
+        return path, f"'{_clip(str(inst), 80)}' is not a valid identifier (letters, digits, '_', '-', '.')"
     if v in ("minItems", "minProperties", "minLength"):
         return path, "must not be empty"
     if v == "oneOf" and isinstance(inst, dict) and {"above", "below"} & set(inst):
@@ -99,7 +100,22 @@ def _describe(error) -> tuple[str, str]:
         return path, "give 'above' or 'below'"
     if v == "anyOf" and isinstance(inst, dict):
         return path, "give a bound: 'below' and/or 'above', or 'target' with 'band'"
-    return path, error.message
+    return path, _clip(error.message)
+
+
+_REPR = reprlib.Repr()
+_REPR.maxstring = _REPR.maxother = 60
+_REPR.maxlevel = 2
+
+
+def _brief(value) -> str:
+    """A bounded repr: a message never prints a whole (alias-expanded) value."""
+    return _REPR.repr(value)
+
+
+def _clip(message: str, limit: int = 200) -> str:
+    message = " ".join(message.split())
+    return message if len(message) <= limit else message[:limit - 3] + "..."
 
 
 #: fields whose quantity is a time (the hint of a missing unit says 's' for them only)
