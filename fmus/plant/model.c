@@ -140,6 +140,11 @@ fmi2Status model_init(ModelInstance *m)
     return fmi2OK;
 }
 
+/* Work per fmi2DoStep is bounded: a step needing more RK4 sub-steps is refused with
+ * fmi2Error (about 0.1 s of CPU at the bound), so no parameter or step size can hang the
+ * importer. Documented in README.md (FMUs). */
+#define PLANT_MAX_SUBSTEPS 1000000
+
 fmi2Status model_step(ModelInstance *m, fmi2Real t, fmi2Real h)
 {
     const ModelVariables *p = &m->v;
@@ -156,9 +161,10 @@ fmi2Status model_step(ModelInstance *m, fmi2Real t, fmi2Real h)
     /* the small margin keeps h = k * max_step from rounding up to k + 1 sub-steps */
     n_real = ceil(h / p->max_step * (1.0 - 1e-12));
     if (n_real < 1.0) n_real = 1.0;
-    if (n_real > 1e9) {
-        fmu_log(m, fmi2Error, "Plant: step %g s needs more than 1e9 RK4 sub-steps of max_step",
-                h);
+    if (!(n_real <= PLANT_MAX_SUBSTEPS)) {
+        fmu_log(m, fmi2Error, "Plant: step %g s needs %.3g RK4 sub-steps of max_step %g s, "
+                "more than the maximum %d per fmi2DoStep (reduce the step or raise max_step)",
+                h, n_real, p->max_step, PLANT_MAX_SUBSTEPS);
         return fmi2Error;
     }
     n = (long)n_real;

@@ -59,7 +59,8 @@ def spec(vehicle, design=None) -> ModelSpec:
         param("noise", True, None, "true: add the white measurement noise; false: noiseless"),
         param("seed", 1, None,
               "Seed of the noise generator (xoshiro256** seeded by splitmix64, Gaussian by "
-              "the polar method); the same seed gives the same samples bit for bit"),
+              "the polar method); the same seed gives the same samples bit for bit",
+              min=0, max=2**31 - 1),
         # -- outputs ----------------------------------------------------------------------
         output("encoder_counts", None,
                "Encoder count: floor(motor_angle / Delta) turning forward, ceil turning "

@@ -13,6 +13,7 @@ from ..names import did_you_mean
 from ..scenario import Scenario, scenario_parameters
 from ..system.model import SystemStructure
 from .fmu import FMUInstance, settable_before_initialization
+from .limits import check_representable
 from .plan import TYPES
 
 _PINT_DIM = {"kg": "[mass]", "m": "[length]", "s": "[time]", "A": "[current]",
@@ -200,7 +201,8 @@ def collect_parameters(system, insts, scenario: Scenario, overrides, model_value
         if v is None:
             raise error(f"component {comp} has no variable '{var}'"
                         f"{did_you_mean(var, inst.variables)}")
-        values[comp][var] = _coerce(key, v, value, dims, inst, system, error)
+        values[comp][var] = check_representable(
+            key, v, _coerce(key, v, value, dims, inst, system, error), error)
 
     for comp in system.components.values():
         for p in comp.parameters.values():
