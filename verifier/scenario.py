@@ -44,6 +44,8 @@ from .yamlfile import Node, load_yaml_text, read_text_file
 
 SCHEMES = ("gauss-seidel", "jacobi")
 DEFAULT_STEP = 1e-3
+MAX_START = 1e9   #: s; the largest scenario.start (about 31.7 years)
+MAX_STOP = 1e10   #: s; the latest stop time (the log's uint64 nanoseconds end at 1.8e10 s)
 #: most communication steps a run may have (1e8: 28 h at 1 ms); more is a typo in the
 #: duration or step, refused before anything is allocated
 MAX_STEPS = 10 ** 8
@@ -285,11 +287,19 @@ def parse_scenario(node: Node, path: str = "scenario") -> Scenario:
     duration = _q(node, sub("duration"), value["duration"], "s")
     start = _q(node, sub("start"), value["start"], "s") if "start" in value else 0.0
     step = _q(node, sub("step"), value["step"], "s") if "step" in value else DEFAULT_STEP
+    if not 0.0 <= start <= MAX_START:
+        # the log stamps messages in unsigned nanoseconds, and beyond MAX_START the grid
+        # start + k step would lose the step's precision
+        raise node.error(sub("start"), f"start must be between 0 s and {MAX_START:g} s, "
+                         f"got {start:g} s")
     if step <= 0:
         raise node.error(sub("step"), f"step must be positive, got {step:g} s")
     if duration <= 0:
         raise node.error(sub("duration"), f"duration must be positive (stop after start), "
                          f"got {duration:g} s")
+    if start + duration > MAX_STOP:
+        raise node.error(sub("duration"), f"the run would end at {start + duration:g} s, after "
+                         f"the latest stop time {MAX_STOP:g} s a log can stamp")
     n = duration / step
     if n > MAX_STEPS:
         raise node.error(sub("duration"), f"duration {duration:g} s with step {step:g} s is "

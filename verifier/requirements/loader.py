@@ -570,8 +570,7 @@ def _sweep(node: Node, block: dict, scenario: Scenario) -> list[Axis]:
         path = f"sweep.{key}"
         unit = parameter_unit(node, path, key, scenario)
         if unit is None:  # seed: integers
-            vals = list(range(int(spec["from"]), int(spec["to"]) + 1, int(spec["step"]))) \
-                if isinstance(spec, dict) else spec
+            vals = _int_range(node, path, spec) if isinstance(spec, dict) else spec
             if not all(isinstance(v, int) and not isinstance(v, bool) and v >= 0 for v in vals):
                 raise node.error(path, "seeds are non-negative integers")
             axes.append(Axis(key, list(vals), [float(v) for v in vals], ""))
@@ -609,10 +608,60 @@ def _sweep(node: Node, block: dict, scenario: Scenario) -> list[Axis]:
             else:
                 texts = [f"{v / scale:.12g} {shown}" for v in values]
         axes.append(Axis(key, texts, values, shown))
-    # every point must parse: try the first and last
-    for combo in (tuple(a.texts[0] for a in axes), tuple(a.texts[-1] for a in axes)):
-        scenario_with(node, dict(zip((a.path for a in axes), combo)))
+    _check_points(node, axes)
     return axes
+
+
+def _int_range(node: Node, path: str, spec: dict) -> list[int]:
+    """Integers of a ``{from, to, step}`` seed range, each key checked with its line."""
+    vals = {}
+    for k in ("from", "to", "step"):
+        v = spec.get(k)
+        if isinstance(v, str):
+            try:
+                v = int(v.strip())
+            except ValueError:
+                pass
+        if isinstance(v, bool) or not isinstance(v, int):
+            raise node.error(f"{path}.{k}", f"'{k}' of a seed range is an integer, got "
+                             f"{_short(spec.get(k))}")
+        vals[k] = v
+    if vals["step"] <= 0:
+        raise node.error(f"{path}.step", "step must be positive")
+    if vals["to"] < vals["from"]:
+        raise node.error(f"{path}.to", "'to' is below 'from'")
+    n = (vals["to"] - vals["from"]) // vals["step"] + 1
+    if n > 1001:
+        raise node.error(f"{path}.step", f"{n} points: too many (at most 1001)")
+    return list(range(vals["from"], vals["to"] + 1, vals["step"]))
+
+
+def _short(value) -> str:
+    import reprlib
+    return reprlib.repr(value)
+
+
+def _check_points(node: Node, axes: list[Axis]):
+    """Every sweep point parses before any run starts: each value of each axis (the others
+    at their first value, so the message names the axis and the point), then every
+    combination (values that are valid alone can clash, e.g. push time and duration)."""
+    first = {a.path: a.texts[0] for a in axes}
+    for a in axes:
+        for j, text in enumerate(a.texts):
+            try:
+                scenario_with(node, {**first, a.path: text})
+            except InputError as exc:
+                where = f"sweep.{a.path}.{j}" if f"sweep.{a.path}.{j}" in node.lines \
+                    else f"sweep.{a.path}"
+                raise node.error(where, f"sweep point {a.path} = {text}: "
+                                 f"{exc.message}") from None
+    if len(axes) > 1:
+        for point in sweep_points(axes):
+            try:
+                scenario_with(node, point)
+            except InputError as exc:
+                shown = ", ".join(f"{k} = {v}" for k, v in point.items())
+                raise node.error("sweep", f"sweep point {shown}: {exc.message}") from None
 
 
 def _base_text(raw) -> str:
