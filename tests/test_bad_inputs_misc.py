@@ -16,15 +16,20 @@ def _verify(*args, timeout=120):
                           text=True, timeout=timeout)
 
 
-def test_nested_yaml_aliases_are_built_once():
+def test_nested_yaml_aliases_are_shared_and_bounded():
     # nine levels of nine aliases: 9^9 strings if every alias were copied
     levels = "abcdefghi"
     lines = ['a: &a ["x","x","x","x","x","x","x","x","x"]']
     for prev, cur in zip(levels, levels[1:]):
         lines.append(f"{cur}: &{cur} [" + ",".join([f"*{prev}"] * 9) + "]")
-    node = load_yaml_text("\n".join(lines) + "\n", "bomb.yaml")
-    assert node.value["i"][0] is node.value["h"]  # shared, not copied
-    assert node.line("i") == 9
+    # shared while composing, but 9^9 values once expanded: refused by the expansion budget
+    # (a validator or a message would expand it) at the line of the alias that crosses it
+    with pytest.raises(InputError, match="expands to more than 200000 values") as info:
+        load_yaml_text("\n".join(lines) + "\n", "bomb.yaml")
+    assert info.value.line == 6
+    small = load_yaml_text("\n".join(lines[:4]) + "\n", "ok.yaml")   # 9^4 values: loads
+    assert small.value["d"][0] is small.value["c"]  # shared, not copied
+    assert small.line("d") == 4
 
 
 def test_alias_bomb_through_the_cli_is_a_one_line_error(tmp_path):

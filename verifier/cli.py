@@ -7,9 +7,14 @@ or folders) is the main job. Every user error becomes one line on stderr and exi
 from __future__ import annotations
 
 import argparse
+import errno
 import importlib
 import os
+import signal
 import sys
+import tempfile
+import threading
+import warnings
 
 from .errors import InputError, ToolError
 
@@ -72,8 +77,19 @@ def _main(argv: list[str] | None) -> int:
     parser = build_parser(command)
     args = parser.parse_args(argv[1:] if command else argv)
     module = _module(command or MAIN_JOB)
+    previous = _handle_sigterm()
+    caught: list[warnings.WarningMessage] = []
     try:
-        return int(module.run(args) or 0)
+        with warnings.catch_warnings(record=True) as caught:
+            # numerical warnings (numpy, scipy, matplotlib) become one summary line at the
+            # end instead of multi-line text on stderr; an error line stays alone
+            warnings.simplefilter("always")
+            rc = int(module.run(args) or 0)
+        _print_warnings(caught)
+        return rc
+    except Terminated:
+        print("terminated", file=sys.stderr)
+        return 143
     except InputError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
@@ -85,7 +101,10 @@ def _main(argv: list[str] | None) -> int:
         return 130
     except OSError as exc:  # a path the user gave cannot be read or written
         where = f"{exc.filename}: " if exc.filename else ""
-        print(f"error: {where}{exc.strerror or exc}", file=sys.stderr)
+        hint = ""
+        if not exc.filename and exc.errno in (errno.ENOSPC, errno.EDQUOT):
+            hint = f" (temporary files go to {tempfile.gettempdir()}; set TMPDIR elsewhere)"
+        print(f"error: {where}{exc.strerror or exc}{hint}", file=sys.stderr)
         return 2
     except Exception as exc:  # a defect of the tool: still one line, the traceback on request
         if os.environ.get("VERIFY_TRACEBACK"):
@@ -94,6 +113,36 @@ def _main(argv: list[str] | None) -> int:
         print(f"error: internal error ({type(exc).__name__}): {msg} "
               "(set VERIFY_TRACEBACK=1 to see where)", file=sys.stderr)
         return 2
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, handled as Ctrl-C: the same clean-up (temporary folders, the log closed
+    with what ran), exit code 143."""
+
+
+def _raise_terminated(signum, frame):
+    raise Terminated()
+
+
+def _handle_sigterm():
+    if threading.current_thread() is not threading.main_thread():
+        return None
+    return signal.signal(signal.SIGTERM, _raise_terminated)
+
+
+def _print_warnings(caught) -> None:
+    seen: dict[str, int] = {}
+    for w in caught:
+        text = f"{w.category.__name__}: {' '.join(str(w.message).split())}"
+        seen[text] = seen.get(text, 0) + 1
+    if seen:
+        first, count = next(iter(seen.items()))
+        more = sum(seen.values()) - 1
+        print(f"warning: {first[:200]}" + (f" (and {more} more)" if more else ""),
+              file=sys.stderr)
 
 
 if __name__ == "__main__":

@@ -6,7 +6,7 @@ import json
 
 import numpy as np
 
-from ..design import DesignInputs, design_controller
+from ..design import DesignError, DesignInputs, design_controller
 from .options import positive_quantity
 from ..vehicle import load_vehicle
 
@@ -62,7 +62,13 @@ def design_inputs_from_options(args) -> DesignInputs:
 
 def run(args) -> int:
     vehicle = load_vehicle(args.vehicle)
-    design = design_controller(vehicle, design_inputs_from_options(args))
+    try:
+        design = design_controller(vehicle, design_inputs_from_options(args))
+    except DesignError as exc:
+        # name the option that made the design unsolvable: a non-default period first
+        exc.field = "--period" if args.period != "1 ms" else ("--vehicle" if args.vehicle
+                                                                else None)
+        raise
     if args.format == "json":
         print(json.dumps(design.to_dict(), indent=1))
     else:

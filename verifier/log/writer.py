@@ -190,6 +190,33 @@ class Channel:
         self._writer._add_pending(self.id, ns, rec.tobytes())
 
 
+class _GuardedStream:
+    """The output file as the MCAP writer sees it: an ``OSError`` while writing (ENOSPC,
+    EIO) becomes a :class:`ToolError` naming the log, with the partial file removed."""
+
+    def __init__(self, raw, owner: "LogWriter"):
+        self.raw = raw
+        self._owner = owner
+
+    def _guard(self, fn, *args):
+        try:
+            return fn(*args)
+        except OSError as exc:
+            self._owner._fail(exc)
+
+    def write(self, data) -> int:
+        return self._guard(self.raw.write, data)
+
+    def tell(self) -> int:
+        return self._guard(self.raw.tell)
+
+    def flush(self) -> None:
+        self._guard(self.raw.flush)
+
+    def close(self) -> None:
+        self._guard(self.raw.close)
+
+
 class LogWriter:
     """Write one run's log. Use as a context manager or call :meth:`close` in ``finally``.
 
@@ -205,11 +232,23 @@ class LogWriter:
             raise ValueError(f"unsupported compression {compression!r}")
         self.path = Path(path)
         self.partial = self.path.with_name(self.path.name + ".partial")
+        self._failed = False
         try:
             self.path.parent.mkdir(parents=True, exist_ok=True)
-            self._stream = open(self.partial, "wb")
+        except (FileExistsError, NotADirectoryError):
+            raise ToolError(f"cannot write log {self.path}: a part of {self.path.parent} is "
+                            "a file, not a folder") from None
         except OSError as exc:
             raise ToolError(f"cannot write log {self.path}: {exc.strerror}") from None
+        try:
+            # a stale .partial (or a link planted there) is replaced, never written through
+            if os.path.lexists(self.partial):
+                os.unlink(self.partial)
+            fd = os.open(self.partial, os.O_WRONLY | os.O_CREAT | os.O_EXCL
+                         | getattr(os, "O_NOFOLLOW", 0), 0o644)
+            self._stream = _GuardedStream(os.fdopen(fd, "wb"), self)
+        except OSError as exc:
+            raise ToolError(f"cannot write log {self.partial}: {exc.strerror}") from None
         from .. import __version__
         self._file = McapFile(self._stream, "zstd" if compression == "zstd" else "")
         self._file.start(PROFILE, f"balance-verifier {__version__}")
@@ -350,6 +389,8 @@ class LogWriter:
         if self._closed:
             return self.path
         self._closed = True
+        if self._failed:
+            return self.path   # the write error is being reported; nothing left to write
         try:
             self._write_pending()
             if end is not None:
@@ -358,15 +399,35 @@ class LogWriter:
             self._file.finish()
             self._stream.close()
             os.replace(self.partial, self.path)
+        except ToolError:
+            raise
         except OSError as exc:
-            raise ToolError(f"cannot write log {self.path}: {exc.strerror}") from None
+            self._fail(exc)
         return self.path
+
+    def _fail(self, exc: OSError):
+        """A write failed (disk full, I/O error): remove the partial file, which cannot be
+        completed and would only keep the space, and report the log's path."""
+        self._failed = True
+        try:
+            self._stream.raw.close()
+        except OSError:
+            pass
+        try:
+            self.partial.unlink(missing_ok=True)
+        except OSError:
+            pass
+        raise ToolError(f"cannot write log {self.path}: {exc.strerror or exc} (the partial "
+                        f"file {self.partial.name} was removed)") from None
 
     def discard(self) -> None:
         """Drop the partial file (bad input found before the run started)."""
         if not self._closed:
             self._closed = True
-            self._stream.close()
+            try:
+                self._stream.raw.close()
+            except OSError:
+                pass
             self.partial.unlink(missing_ok=True)
 
     def _wallclock(self) -> dict[str, str]:

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import math
 import shutil
-import tempfile
 import time
 from pathlib import Path
 from typing import Any
@@ -21,6 +20,7 @@ from ..scenario import MAX_STEPS, Scenario, load_scenario_file, normalise_scheme
 from ..system.closed_loop import default_ssp, model_parameters, run_model_values
 from ..system.closed_loop import stop_outputs as closed_loop_stop_outputs
 from ..system.ssp_read import read_ssp
+from ..tempdirs import run_dir
 from .algorithm import _kernel_choice, _Run, init_graph, make_plan, stop_flag
 from .checks import check_capabilities, check_connections, collect_parameters
 from .fmu import FMUInstance
@@ -94,7 +94,7 @@ def simulate(scenario: Scenario | str | Path | None = None, *, ssp: str | Path |
     scenario_given = scenario is not None
     scenario = _resolve_scenario(scenario)
     ssp_path = Path(ssp) if ssp is not None else default_ssp()
-    tmp = Path(tempfile.mkdtemp(prefix="verifier-run-", dir=work_dir))
+    tmp = run_dir(work_dir)
     insts: dict[str, FMUInstance] = {}
     try:
         system = read_ssp(ssp_path, tmp / "ssp")

@@ -14,7 +14,10 @@ def _time(x) -> str:
 
 
 def _esc(text: str) -> str:
-    return str(text).replace("|", "\\|").replace("\n", " ")
+    """Text from a requirement file as plain Markdown text: raw HTML (``<script>``,
+    ``</td>``) and entities are escaped, a ``|`` cannot split a table cell, one line."""
+    text = str(text).replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
+    return text.replace("|", "\\|").replace("\r", " ").replace("\n", " ")
 
 
 def _digests(res: dict) -> list[str]:
@@ -96,7 +99,7 @@ def file_markdown(res: dict, level: int = 2) -> str:
         lines += ["| point | " + " | ".join(f"`{i}`" for i in ids) + " |",
                   "|---|" + "---|" * len(ids)]
         for p in sw["points"]:
-            point = ", ".join(f"{k} = {v}" for k, v in p["values"].items())
+            point = _esc(", ".join(f"{k} = {v}" for k, v in p["values"].items()))
             cells = []
             for r in p["requirements"]:
                 cells.append(("" if r["passed"] else _verdict(r) + " ") + _margin(r))
@@ -106,7 +109,7 @@ def file_markdown(res: dict, level: int = 2) -> str:
         found = "no value passed" if s["found"] is None else f"{s['found']:.4g} {s['unit']}"
         above = "" if s["first_fail"] is None else \
             f", first failure at {s['first_fail']:.4g} {s['unit']}"
-        lines += ["", f"{h}# Capability search: {s['parameter']}", "",
+        lines += ["", f"{h}# Capability search: {_esc(s['parameter'])}", "",
                   f"{_verdict(s).upper() if s['passed'] else _verdict(s)}: largest passing "
                   f"value {found}"
                   f"{above} (resolution {s['resolution']:.3g} {s['unit']}); required at least "

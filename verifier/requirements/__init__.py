@@ -71,8 +71,8 @@ def verify_file(rf: RequirementFile, out_dir: str | Path, *, log: str | Path | N
         outcome = evaluate_log(rf, log)
         # a given log is an input: its whole-file SHA-256 is the same on every rerun
         return outcome, {"mode": "log", "log": str(log), "log_sha256": sha256_of(log)}
-    from .signals import default_catalog
-    rf.bind(default_catalog(rf.system))
+    from .signals import catalog_for
+    rf.bind(catalog_for(rf))
     outcome = run_file(rf, out_dir, jobs=jobs, progress=progress, scheduler=scheduler,
                        executor=executor, keep_logs=keep_logs, samples=samples)
     return outcome, {"mode": "simulation"}

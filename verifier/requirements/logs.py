@@ -91,7 +91,7 @@ def parameter_catalog(metadata: dict, rf: RequirementFile, path: Path) -> Signal
         system = default_catalog(rf.system)
         names.update({n: i for n, i in system.signals.items()
                       if i.causality in ("parameter", "input")})
-    except ToolError:
+    except (ToolError, InputError):
         pass   # the system cannot be read here: the recorded names must do
     return SignalCatalog(names, origin=f"the parameters of the log {path.name}")
 

@@ -138,9 +138,15 @@ def vehicle_and_design(rf: RequirementFile):
         from ..design import design_controller
         from ..design.inputs import design_inputs_from_mapping
         from .loader import vehicle_from_overrides
-        design = design_controller(vehicle or vehicle_from_overrides(None),
-                                   design_inputs_from_mapping(rf.design, node=rf.node,
-                                                              path="design"))
+        from ..design import DesignError
+        try:
+            design = design_controller(vehicle or vehicle_from_overrides(None),
+                                       design_inputs_from_mapping(rf.design, node=rf.node,
+                                                                  path="design"))
+        except DesignError as exc:
+            # the file's design: block (with its vehicle) has no solution: point at it
+            raise InputError(exc.message, file=str(rf.path), line=rf.node.line("design"),
+                             field="design") from None
     return vehicle, design
 
 
@@ -327,12 +333,12 @@ def _worker_run(args) -> RunOutcome:
     if rf is None:  # once per process: parse and bind the text the parent loaded (which
         # need not be a file on disk, and which the file may no longer hold)
         from .loader import requirement_file_from_text
-        from .signals import default_catalog
+        from .signals import catalog_for
         parsed = requirement_file_from_text(text, path)
         if design is not None:      # verify --design: the parent's design replaces the file's
             from dataclasses import replace
             parsed = replace(parsed, design=design)
-        rf = _LOADED[key] = parsed.bind(default_catalog(parsed.system))
+        rf = _LOADED[key] = parsed.bind(catalog_for(parsed))
     return run_point(rf, name, values, log_path, only=only, keep_plots=keep_plots,
                      traces=traces, ssp=ssp)
 

@@ -15,7 +15,7 @@ import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..errors import ToolError
+from ..errors import InputError, ToolError
 from ..names import did_you_mean
 from ..units import ureg
 
@@ -165,25 +165,60 @@ def _read_md(path: Path) -> bytes:
 
 
 def catalog_from_ssp(path: str | Path) -> SignalCatalog:
-    """Catalogue of an SSP 1.0 file: each ssd:Component's instance name and its FMU."""
+    """Catalogue of an SSP 1.0 file: each ssd:Component's instance name and its FMU.
+
+    The package is opened with the SSP reader's checks (a regular file, a zip, no entry
+    outside the package, bounded sizes), so a device or a hostile package is refused before
+    anything is read; every failure is an :class:`InputError` naming the package."""
+    from ..system.ssp_read import SSD_NAME, _Package
+
     path = Path(path)
+    if not path.exists():
+        raise InputError("no such SSP file", file=str(path))
+    pkg = _Package(path)
     try:
-        with zipfile.ZipFile(path) as z:
-            ssd = ET.fromstring(z.read("SystemStructure.ssd"))
-            signals: dict[str, SignalInfo] = {}
-            for comp in ssd.iter():
-                if not comp.tag.endswith("}Component") and comp.tag != "Component":
-                    continue
-                name, source = comp.get("name"), comp.get("source", "")
-                if not name or not source:
-                    continue
-                data = z.read(source)
-                with zipfile.ZipFile(io.BytesIO(data)) as fmu:
+        if pkg._zip is None:
+            raise InputError("a system for requirements must be an .ssp zip file, not a "
+                             "folder", file=str(path))
+        try:
+            ssd = ET.fromstring(pkg.read(SSD_NAME))
+        except ET.ParseError as exc:
+            raise InputError(f"malformed XML: {exc}", file=f"{path}!/{SSD_NAME}") from None
+        signals: dict[str, SignalInfo] = {}
+        for comp in ssd.iter():
+            if not comp.tag.endswith("}Component") and comp.tag != "Component":
+                continue
+            name, source = comp.get("name"), comp.get("source", "")
+            if not name or not source:
+                continue
+            if source not in pkg.names():
+                raise InputError(f"component '{name}': source '{source}' is not a file in "
+                                 "the package", file=f"{path}!/{SSD_NAME}")
+            try:
+                with pkg._zip.open(source) as member, zipfile.ZipFile(member) as fmu:
                     md = fmu.read("modelDescription.xml")
-                signals.update(variables_from_model_description(md, name))
-    except (OSError, KeyError, zipfile.BadZipFile, ET.ParseError) as exc:
-        raise ToolError(f"cannot read the system {path}: {exc}") from None
+            except KeyError:
+                raise InputError(f"component '{name}': {source} has no modelDescription.xml",
+                                 file=str(path)) from None
+            except (OSError, zipfile.BadZipFile, EOFError) as exc:
+                raise InputError(f"component '{name}': {source} is not an FMU (zip): {exc}",
+                                 file=str(path)) from None
+            signals.update(variables_from_model_description(md, name))
+    finally:
+        pkg.close()
     return SignalCatalog(signals, origin=f"the system {path.name}")
+
+
+def catalog_for(rf) -> SignalCatalog:
+    """:func:`default_catalog` of a requirement file's ``system:``; a system that cannot be
+    read is reported at the file's ``system:`` line, with the package's own message."""
+    try:
+        return default_catalog(rf.system)
+    except (InputError, ToolError) as exc:
+        if rf.system is None:
+            raise
+        raise InputError(f"cannot use the system: {exc}", file=str(rf.path),
+                         line=rf.node.line("system"), field="system") from None
 
 
 def catalog_from_units(units: dict[str, str], origin: str, types: dict[str, str] | None = None
