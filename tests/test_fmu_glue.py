@@ -223,3 +223,36 @@ def test_debug_logging_categories(fmus):
     assert inst.status_of("fmi2SetDebugLogging", 1, 1, bad) == FMI2_ERROR
     assert "unknown log category" in inst.errors()[-1]
     inst.slave.freeInstance()
+
+
+STATE_WORD = 12   # offset of the machine-state word in the serialized FMU state (after
+#                   magic, version and size, three uint32)
+
+
+@pytest.mark.parametrize("word", [1 | 4, 4 | 8, 2 | 4 | 32, 64, 0, -1, 1 << 20])
+def test_serialized_state_with_an_invalid_state_word_is_rejected(fmus, word):
+    plant = Instance(fmus["Plant"], "p").init()
+    blob = bytearray(plant.slave.serializeFMUstate(plant.slave.getFMUstate()))
+    assert int.from_bytes(blob[STATE_WORD:STATE_WORD + 4], "little") == 4  # stepComplete
+    blob[STATE_WORD:STATE_WORD + 4] = word.to_bytes(4, "little", signed=True)
+    fresh = Instance(fmus["Plant"], "fresh")
+    buf = (ctypes.c_char * len(blob)).from_buffer_copy(bytes(blob))
+    state = fmi2FMUstate()
+    assert fresh.status_of("fmi2DeSerializeFMUstate", buf, len(blob),
+                           ctypes.byref(state)) == FMI2_ERROR
+    assert any("invalid machine state" in m for m in fresh.errors())
+    # the fresh instance never became initialised: stepping it is still an error
+    assert fresh.status_of("fmi2DoStep", 0.0, 1e-3, 1) == FMI2_ERROR
+    plant.close()
+    fresh.slave.freeInstance()
+
+
+def test_serialized_state_with_one_live_state_bit_is_accepted(fmus):
+    plant = Instance(fmus["Plant"], "p").init()
+    blob = plant.slave.serializeFMUstate(plant.slave.getFMUstate())
+    fresh = Instance(fmus["Plant"], "fresh")
+    state = fresh.slave.deSerializeFMUstate(blob)
+    fresh.slave.setFMUstate(state)
+    fresh.slave.doStep(currentCommunicationPoint=0.0, communicationStepSize=1e-3)
+    plant.close()
+    fresh.close()

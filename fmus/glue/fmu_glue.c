@@ -565,9 +565,15 @@ static int snapshot_valid(ModelInstance *m, const char *fn, const Snapshot *s)
         fail(m, fn, "FMU state belongs to an FMU with GUID %.40s, not %s", s->guid, MODEL_GUID);
         return 0;
     }
-    if (!(s->state & LIVE_STATES)) {
-        fail(m, fn, "FMU state holds an invalid machine state %d", (int)s->state);
-        return 0;
+    /* exactly one bit, and a live one: a word with several bits set would pass every
+     * "allowed in" mask that contains one of them (e.g. fmi2DoStep before initialization) */
+    {
+        const uint32_t st = (uint32_t)s->state;
+        if (st == 0 || (st & ~(uint32_t)LIVE_STATES) || (st & (st - 1))) {
+            fail(m, fn, "FMU state holds an invalid machine state %d (one live state expected)",
+                 (int)s->state);
+            return 0;
+        }
     }
     return 1;
 }
