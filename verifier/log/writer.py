@@ -190,6 +190,11 @@ class Channel:
         self._writer._add_pending(self.id, ns, rec.tobytes())
 
 
+def _forget_log():
+    from .. import crash
+    crash.set_log(None)
+
+
 class _GuardedStream:
     """The output file as the MCAP writer sees it: an ``OSError`` while writing (ENOSPC,
     EIO) becomes a :class:`ToolError` naming the log, with the partial file removed."""
@@ -249,7 +254,8 @@ class LogWriter:
             self._stream = _GuardedStream(os.fdopen(fd, "wb"), self)
         except OSError as exc:
             raise ToolError(f"cannot write log {self.partial}: {exc.strerror}") from None
-        from .. import __version__
+        from .. import __version__, crash
+        crash.set_log(self.partial, self.path)   # an FMU crash renames what ran into place
         self._file = McapFile(self._stream, "zstd" if compression == "zstd" else "")
         self._file.start(PROFILE, f"balance-verifier {__version__}")
         self._chunk_size = chunk_size
@@ -389,6 +395,7 @@ class LogWriter:
         if self._closed:
             return self.path
         self._closed = True
+        _forget_log()
         if self._failed:
             return self.path   # the write error is being reported; nothing left to write
         try:
@@ -409,6 +416,7 @@ class LogWriter:
         """A write failed (disk full, I/O error): remove the partial file, which cannot be
         completed and would only keep the space, and report the log's path."""
         self._failed = True
+        _forget_log()
         try:
             self._stream.raw.close()
         except OSError:
@@ -424,6 +432,7 @@ class LogWriter:
         """Drop the partial file (bad input found before the run started)."""
         if not self._closed:
             self._closed = True
+            _forget_log()
             try:
                 self._stream.raw.close()
             except OSError:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import ctypes
 import hashlib
+import os
 import shutil
 import tempfile
 from collections import deque
@@ -19,6 +20,7 @@ from fmpy import extract, platform, read_model_description, supported_platforms
 from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2CoSimulation)
 
+from .. import crash
 from ..errors import InputError, ToolError
 from .variables import VariableRecord, variable_records
 
@@ -147,6 +149,10 @@ class FMUInstance:
         except Exception as exc:
             raise ToolError(f"component '{self.name}': cannot load {self.path.name}: {exc}") \
                 from None
+        # a crash inside this FMU's library is reported naming this component
+        folder = os.path.abspath(self.unzip_dir)
+        self._crash_slots = [crash.register(self.name, p)
+                             for p in dict.fromkeys((folder, os.path.realpath(folder)))]
         dll = self.slave.dll
         # the raw entry points; fmpy has set their argtypes/restype
         self.f_doStep = dll.fmi2DoStep
@@ -239,6 +245,9 @@ class FMUInstance:
                 pass
             self.slave = None
             self.component = None
+        for slot in getattr(self, "_crash_slots", ()):
+            crash.unregister(slot)
+        self._crash_slots = []
         _LOG_TARGETS.pop(getattr(self, "_env", 0), None)
         if self.unzip_dir and self._unzip_root is None:
             shutil.rmtree(Path(self.unzip_dir).parent, ignore_errors=True)
