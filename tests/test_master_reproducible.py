@@ -57,8 +57,10 @@ def test_two_processes_write_identical_logs(tmp_path):
         assert str(path).encode() not in outside
     if not (FMUS_DIR / "build" / SSP_NAME).is_file():
         # the default system came from the cache: one folder, nothing half-built left
-        # (and the compiled stepping kernel: one folder holding only the library)
-        entries = sorted(p.name for p in (cache / "balance-verifier").iterdir())
+        # (and the compiled stepping kernel: one folder holding only the library; and the
+        # FMU crash handler's library, built there too: crash-<key>.so)
+        entries = sorted(p.name for p in (cache / "balance-verifier").iterdir()
+                         if not (p.name.startswith("crash-") and p.name.endswith(".so")))
         assert len(entries) == 2 and entries[0].startswith("fmus-"), entries
         assert entries[1].startswith("kernel-"), entries
         assert (cache / "balance-verifier" / entries[0] / SSP_NAME).is_file()
