@@ -37,6 +37,9 @@ def add_arguments(parser) -> None:
                         "reports/<file stem>-falsify)")
     parser.add_argument("--jobs", type=int, default=None, metavar="N",
                         help="parallel simulations (default: all cores)")
+    parser.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                        help="address of an existing Dask scheduler (default: "
+                        "$DASK_SCHEDULER_ADDRESS, else an embedded cluster of --jobs workers)")
 
 
 def _positive(value, option):
@@ -51,6 +54,7 @@ def run(args) -> int:
     from ..requirements.signals import default_catalog
     from ..search.batch import RunPathEvaluator
     from ..search.falsify import falsify
+    from ..executor import Executor
     from .check import _Progress, _check_out
 
     for value, option in ((args.budget, "--budget"), (args.trials, "--trials"),
@@ -71,6 +75,8 @@ def run(args) -> int:
     rf.bind(default_catalog(rf.system))
     ssp = resolve_system(rf)
     progress = _Progress(sys.stderr.isatty())
+    # one cluster for every trial and generation: starting one per batch costs seconds
+    executor = Executor(jobs=args.jobs, scheduler=args.scheduler)
 
     def evaluator_for(method, trial):
         done = [0]
@@ -80,7 +86,8 @@ def run(args) -> int:
             progress(f"{method} trial {trial + 1}: run {done[0]} "
                      f"{'pass' if outcome.passed else 'FAIL'}")
         return RunPathEvaluator(rf, jobs=args.jobs, only=spec.requirements, ssp=ssp,
-                                progress=tick, prefix=f"{method}-{trial + 1}")
+                                progress=tick, prefix=f"{method}-{trial + 1}",
+                                executor=executor)
 
     interrupted = False
     try:
@@ -110,6 +117,7 @@ def run(args) -> int:
                            jobs=1, ssp=ssp, keep_plots=True)[0]
     finally:
         progress.close()
+        executor.close()
     outcome = FileOutcome(rf, rerun, [], None)
     res = write_falsification_reports(outcome, result, out)
     _print(res, out)

@@ -35,6 +35,9 @@ def add_arguments(parser) -> None:
                         help="the tuned design file to write (tuning.json goes beside it)")
     parser.add_argument("--jobs", type=int, default=None, metavar="N",
                         help="parallel simulations (default: all cores)")
+    parser.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                        help="address of an existing Dask scheduler (default: "
+                        "$DASK_SCHEDULER_ADDRESS, else an embedded cluster of --jobs workers)")
 
 
 def run(args) -> int:
@@ -42,6 +45,7 @@ def run(args) -> int:
     from ..requirements.signals import default_catalog
     from ..report.results import write_json
     from ..search.tune import evaluate_design, parse_vary, tune, write_design_file
+    from ..executor import Executor
     from .check import _Progress, _files
 
     if args.budget < 1:
@@ -69,13 +73,15 @@ def run(args) -> int:
         data["design_file"] = str(out)
         write_json(out.parent / "tuning.json", data)
 
+    executor = Executor(jobs=args.jobs, scheduler=args.scheduler)   # one for every candidate
     try:
-        result = tune(lambda design: evaluate_design(files, design, jobs=args.jobs,
+        result = tune(lambda design: evaluate_design(files, design, executor=executor,
                                                      progress=progress),
                       box, budget=args.budget, seed=args.seed, say=progress,
                       checkpoint=write)
     finally:
         progress.close()
+        executor.close()
     write(result)
     b, a = result.before, result.after
     print(f"objective (smallest normalised margin): {b.objective:+.4f} default -> "

@@ -42,12 +42,14 @@ class RunPathEvaluator:
     """Simulate each point of a batch with the file's scenario, in parallel processes.
 
     ``only``: the requirement ids that count (default: all). ``log_dir``: keep each run's
-    MCAP log there (default: no logs). Points are numbered across calls, so log names are
+    MCAP log there (default: no logs). ``executor``: the
+    :class:`verifier.executor.Executor` the runs go to (default: a new one per batch). Points are numbered across calls, so log names are
     unique for one evaluator."""
 
     def __init__(self, rf, *, jobs: int | None = None, only: list[str] | None = None,
                  log_dir: str | Path | None = None, ssp: str | None = None,
-                 progress: Callable[[PointResult], None] | None = None, prefix: str = "run"):
+                 progress: Callable[[PointResult], None] | None = None, prefix: str = "run",
+                 executor=None):
         from ..requirements.runs import default_jobs, resolve_system
         self.rf = rf
         self.jobs = jobs or default_jobs()
@@ -56,6 +58,7 @@ class RunPathEvaluator:
         self.ssp = ssp or resolve_system(rf)
         self.progress = progress
         self.prefix = prefix
+        self.executor = executor   # a verifier.executor.Executor; None: one per batch
         self.count = 0
 
     def __call__(self, points: Sequence[dict[str, str]]) -> list[PointResult]:
@@ -70,7 +73,8 @@ class RunPathEvaluator:
                 self.progress(outcome)
 
         outcomes = run_points(self.rf, list(zip(names, points, logs)), jobs=self.jobs,
-                              only=self.only, ssp=self.ssp, progress=tick)
+                              only=self.only, ssp=self.ssp, progress=tick,
+                              executor=self.executor)
         for values, o in zip(points, outcomes):
             out.append(PointResult(values=dict(values), passed=o.passed,
                                    margins=run_margins(self.rf, o.results),

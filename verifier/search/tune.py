@@ -187,9 +187,10 @@ class DesignEvaluation:
                 "error": self.error, "margins": self.margins}
 
 
-def evaluate_design(files: list, design: dict, *, jobs: int | None = None,
+def evaluate_design(files: list, design: dict, *, jobs: int | None = None, executor=None,
                     progress: Callable[[str], None] | None = None) -> DesignEvaluation:
-    """Run every bound requirement file with ``design`` and collect its margins."""
+    """Run every bound requirement file with ``design`` and collect its margins (on
+    ``executor``, a :class:`verifier.executor.Executor`; default a new one of ``jobs``)."""
     from ..requirements.runs import run_file
     margins: dict[str, dict] = {}
     passed = True
@@ -199,7 +200,8 @@ def evaluate_design(files: list, design: dict, *, jobs: int | None = None,
             for rf in files:
                 # the inputs not varied keep the file's own design: block, if any
                 rf.design = {**(rf.design or {}), **design}
-                outcome = run_file(rf, f"{tmp}/{rf.stem}", jobs=jobs, progress=progress)
+                outcome = run_file(rf, f"{tmp}/{rf.stem}", jobs=jobs, executor=executor,
+                                   progress=progress)
                 margins[rf.path] = file_margins(outcome)
                 passed = passed and outcome.passed
     except InputError as exc:   # the design equations have no solution for this candidate
