@@ -14,6 +14,7 @@ from pathlib import Path
 
 import pytest
 
+from dask_cluster import external_cluster
 from verifier.cli import main
 from verifier.executor import Executor
 
@@ -49,17 +50,6 @@ requirements:
 """
 
 
-def _start(cmd, cwd, log):
-    return subprocess.Popen(cmd, cwd=cwd, stdout=log, stderr=subprocess.STDOUT,
-                            start_new_session=True)
-
-
-def _wait_for_workers(address: str, n: int, timeout: float = 120.0):
-    from distributed import Client
-    with Client(address, timeout="60s") as client:
-        client.wait_for_workers(n, timeout=timeout)
-
-
 def test_external_cluster_localcluster_and_one_job_give_the_same_results(tmp_path, monkeypatch):
     # the reports' wall-clock record fixed by the reproducible-builds convention
     monkeypatch.setenv("SOURCE_DATE_EPOCH", "1700000000")
@@ -72,35 +62,10 @@ def test_external_cluster_localcluster_and_one_job_give_the_same_results(tmp_pat
         assert main([str(path), "--out", str(out), "--keep-logs", "all", *args]) == 0
         results[name] = (out / "results.json").read_bytes()
     # a real scheduler and two worker processes, in another working directory
-    wd = tmp_path / "cluster"
-    wd.mkdir()
-    sched_file = wd / "scheduler.json"
-    procs = []
-    with open(wd / "cluster.log", "wb") as log:
-        try:
-            procs.append(_start([sys.executable, "-m", "distributed.cli.dask_scheduler",
-                                 "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
-                                 "--scheduler-file", str(sched_file)], wd, log))
-            deadline = time.monotonic() + 120
-            while not sched_file.exists() and time.monotonic() < deadline:
-                time.sleep(0.2)
-            address = json.loads(sched_file.read_text())["address"]
-            for _ in range(2):
-                procs.append(_start([sys.executable, "-m", "distributed.cli.dask_worker",
-                                     address, "--nthreads", "1", "--nworkers", "1",
-                                     "--no-dashboard", "--host", "127.0.0.1"], wd, log))
-            _wait_for_workers(address, 2)
-            assert main([str(path), "--out", str(out), "--keep-logs", "all",
-                         "--scheduler", address]) == 0
-            results["external"] = (out / "results.json").read_bytes()
-        finally:
-            for p in procs[::-1]:
-                p.send_signal(signal.SIGTERM)
-            for p in procs[::-1]:
-                try:
-                    p.wait(timeout=30)
-                except subprocess.TimeoutExpired:
-                    p.kill()
+    with external_cluster(tmp_path / "cluster", workers=2) as address:
+        assert main([str(path), "--out", str(out), "--keep-logs", "all",
+                     "--scheduler", address]) == 0
+        results["external"] = (out / "results.json").read_bytes()
     assert results["jobs1"] == results["local"] == results["external"]
     res = json.loads(results["jobs1"])
     c = res["campaign"]

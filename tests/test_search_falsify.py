@@ -109,43 +109,15 @@ def test_same_seed_same_result_for_any_number_of_workers(toy_dir, capsys):
 def test_falsify_on_an_external_dask_cluster_gives_the_result_of_one_job(toy_dir, capsys):
     """The search runs on the campaigns' executor: a real scheduler and worker process
     started here on localhost give the same falsification as the runs in this process."""
-    import signal
-    import subprocess
-    import sys
-    import time
-    from test_campaign_dask import _start, _wait_for_workers
+    from dask_cluster import external_cluster
     path = _file(toy_dir, "ext", 1.9, 12)
     results = {}
     main(["falsify", str(path), "--out", str(toy_dir / "ext1"), "--jobs", "1", "--seed", "3"])
     results["jobs1"] = json.loads((toy_dir / "ext1" / "results.json").read_text())
-    wd = toy_dir / "cluster"
-    wd.mkdir()
-    sched_file = wd / "scheduler.json"
-    procs = []
-    with open(wd / "cluster.log", "wb") as log:
-        try:
-            procs.append(_start([sys.executable, "-m", "distributed.cli.dask_scheduler",
-                                 "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
-                                 "--scheduler-file", str(sched_file)], wd, log))
-            deadline = time.monotonic() + 120
-            while not sched_file.exists() and time.monotonic() < deadline:
-                time.sleep(0.2)
-            address = json.loads(sched_file.read_text())["address"]
-            procs.append(_start([sys.executable, "-m", "distributed.cli.dask_worker", address,
-                                 "--nthreads", "1", "--nworkers", "2", "--no-dashboard",
-                                 "--host", "127.0.0.1"], wd, log))
-            _wait_for_workers(address, 2)
-            main(["falsify", str(path), "--out", str(toy_dir / "ext2"), "--seed", "3",
-                  "--scheduler", address])
-            results["external"] = json.loads((toy_dir / "ext2" / "results.json").read_text())
-        finally:
-            for p in procs[::-1]:
-                p.send_signal(signal.SIGTERM)
-            for p in procs[::-1]:
-                try:
-                    p.wait(timeout=30)
-                except subprocess.TimeoutExpired:
-                    p.kill()
+    with external_cluster(toy_dir / "cluster", workers=2) as address:
+        main(["falsify", str(path), "--out", str(toy_dir / "ext2"), "--seed", "3",
+              "--scheduler", address])
+        results["external"] = json.loads((toy_dir / "ext2" / "results.json").read_text())
     capsys.readouterr()
     a, b = (results[k]["falsification"] for k in ("jobs1", "external"))
     assert a == b
