@@ -112,7 +112,9 @@ def test_ctrl_c_writes_a_valid_report_marked_incomplete(tmp_path, jobs):
     out = tmp_path / "out"
     proc = subprocess.Popen([sys.executable, "-m", "verifier.cli", str(path), "--out", str(out),
                              "--jobs", jobs], cwd=tmp_path, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+                            stderr=subprocess.PIPE, text=True, start_new_session=True,
+                            # progress lines arrive as printed, so the interrupt comes early
+                            env={**os.environ, "PYTHONUNBUFFERED": "1"})
     seen = []
     deadline = time.monotonic() + 300
     for line in proc.stdout:

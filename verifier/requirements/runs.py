@@ -513,10 +513,15 @@ class LogKeeper:
     def add(self, index: int, outcome: RunOutcome) -> None:
         self.outcomes[index] = outcome
         keep = kept_runs(self.outcomes, self.mode)
+        doomed = []
         for i, o in self.outcomes.items():
             if i not in keep and o.log:
-                Path(o.log).unlink(missing_ok=True)
+                doomed.append(o.log)
                 o.log = None
+        # the outcomes forget their logs before the files go: a Ctrl-C landing in between
+        # leaves a file too many on disk, never a report naming a log that is gone
+        for log in doomed:
+            Path(log).unlink(missing_ok=True)
 
 
 def _executor(executor, jobs, scheduler):
