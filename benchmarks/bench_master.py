@@ -209,7 +209,7 @@ def _csv_config(path: Path, signals: list[str]) -> Path:
 
 
 def _harness(work: Path) -> Path:
-    from verifier.build.compiler import find_compiler
+    from verifier.fmubuild.compiler import find_compiler
     exe = work / "harness"
     cmd = [*find_compiler(), "-O2", "-std=c99", "-o", str(exe), str(HERE / "harness.c"), "-ldl"]
     subprocess.run(cmd, check=True, capture_output=True)

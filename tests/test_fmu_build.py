@@ -11,9 +11,9 @@ import pytest
 from fmpy.validation import validate_fmu
 from test_fmu_support import built_fmus
 
-from verifier.build import build_fmus, fmu_files, model_spec
-from verifier.build.builder import FMUS_DIR, MODELS
-from verifier.build.compiler import find_compiler
+from verifier.fmubuild import build_fmus, fmu_files, model_spec
+from verifier.fmubuild.builder import FMUS_DIR, MODELS
+from verifier.fmubuild.compiler import find_compiler
 from verifier.cli import main
 from verifier.design import design_controller
 from verifier.errors import ToolError
@@ -181,7 +181,7 @@ def test_cli_builds_and_reports_bad_input(tmp_path, capsys):
 
 def test_shipped_sources_rebuild_the_shipped_binary(fmus, tmp_path):
     """sources/ is self-contained: compiling it alone gives the binary in the FMU, bit for bit."""
-    from verifier.build.compiler import compile_shared_library
+    from verifier.fmubuild.compiler import compile_shared_library
 
     with zipfile.ZipFile(fmus["Plant"]) as zf:
         shipped = zf.read("binaries/linux64/Plant.so")

@@ -44,8 +44,8 @@ void model_outputs(ModelInstance *m) { m->v.y = m->v.u; }
 
 @pytest.fixture(scope="module")
 def crash_ssp(tmp_path_factory):
-    from verifier.build import ModelSpec, build_fmu
-    from verifier.build.spec import output, param, real_input
+    from verifier.fmubuild import ModelSpec, build_fmu
+    from verifier.fmubuild.spec import output, param, real_input
     from verifier.system.closed_loop import CONNECTIONS, structure_from_fmus
     from verifier.system.ssp_write import write_ssp
 

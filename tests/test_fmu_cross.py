@@ -17,8 +17,8 @@ import numpy as np
 import pytest
 from fmpy.validation import validate_fmu
 
-from verifier.build import build_fmus
-from verifier.build.compiler import PLATFORMS, resolve_platforms, universal_macho
+from verifier.fmubuild import build_fmus
+from verifier.fmubuild.compiler import PLATFORMS, resolve_platforms, universal_macho
 from verifier.cli import main
 from verifier.errors import InputError, ToolError
 
@@ -303,9 +303,9 @@ def test_linux64_binary_of_the_multi_platform_fmu_simulates(cross):
 @needs_zig
 def test_a_non_host_linux64_is_cross_compiled_and_simulates(monkeypatch, tmp_path):
     """On a Mac the linux64 binary comes from zig; pretend to be one, then load it here."""
-    for module in ("verifier.build.compiler", "verifier.build.builder"):
+    for module in ("verifier.fmubuild.compiler", "verifier.fmubuild.builder"):
         monkeypatch.setattr(f"{module}.host_platform", lambda: "darwin64")
-    for module in ("verifier.build.compiler", "verifier.build.builder"):
+    for module in ("verifier.fmubuild.compiler", "verifier.fmubuild.builder"):
         monkeypatch.setattr(f"{module}.find_compiler",
                             lambda: pytest.fail("the host compiler must not be used"))
     path = build_fmus(out_dir=tmp_path, models=["Scenario"], platforms="linux64")["Scenario"]

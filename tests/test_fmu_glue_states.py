@@ -49,8 +49,8 @@ void model_outputs(ModelInstance *m) { m->v.y = m->v.u; m->v.clock = m->time; }
 
 
 def states_fmu(out_dir: Path) -> Path:
-    from verifier.build import ModelSpec, build_fmu
-    from verifier.build.spec import output, param, real_input
+    from verifier.fmubuild import ModelSpec, build_fmu
+    from verifier.fmubuild.spec import output, param, real_input
 
     never = 1e300
     spec = ModelSpec(

@@ -30,7 +30,7 @@ def built_fmus() -> tuple[dict[str, Path], tuple[str, ...]]:
 
     Returns the paths and the compiler diagnostics that were emitted.
     """
-    from verifier.build import build_fmus
+    from verifier.fmubuild import build_fmus
 
     out = Path(tempfile.mkdtemp(prefix="fmu-tests-"))
     atexit.register(shutil.rmtree, out, ignore_errors=True)

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from verifier.build.builder import FMUS_DIR
+from verifier.fmubuild.builder import FMUS_DIR
 from verifier.master import default_system
 from verifier.master.default_system import SSP_NAME
 

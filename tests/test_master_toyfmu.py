@@ -280,7 +280,7 @@ def project_fmus() -> dict:
     import tempfile
 
     if "fmus" not in _PROJECT:
-        from verifier.build import build_fmus
+        from verifier.fmubuild import build_fmus
         out = Path(tempfile.mkdtemp(prefix="test-fmus-"))
         _PROJECT["fmus"] = build_fmus(out_dir=out)
         _PROJECT["dir"] = out
@@ -320,8 +320,8 @@ def fault_fmu(out_dir: Path) -> Path:
     """``Fault.fmu`` built with the project's FMU glue and builder: Real input ``u``, output
     ``y = u``, parameter ``fail_time`` [s]; ``fmi2DoStep`` at t >= fail_time logs the reason
     and returns fmi2Error (the glue's own error path, as a real model failure would)."""
-    from verifier.build import ModelSpec, build_fmu
-    from verifier.build.spec import output, param, real_input
+    from verifier.fmubuild import ModelSpec, build_fmu
+    from verifier.fmubuild.spec import output, param, real_input
 
     spec = ModelSpec(
         model_identifier="Fault", model_name="Fault",

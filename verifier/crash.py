@@ -33,7 +33,7 @@ def _library():
     if sys.platform.startswith("win"):
         return None
     try:
-        from .build.compiler import find_compiler
+        from .fmubuild.compiler import find_compiler
         from .master.default_system import cache_root
 
         cc = find_compiler()

@@ -14,8 +14,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from verifier.build.fmi_units import ratio_unit
-from verifier.build.spec import (InternalField, ModelSpec, Variable, int_input, output, param,
+from verifier.fmubuild.fmi_units import ratio_unit
+from verifier.fmubuild.spec import (InternalField, ModelSpec, Variable, int_input, output, param,
                                  real_input)
 
 STATE_NAMES = ("x_t", "theta", "x_t_dot", "theta_dot")

@@ -6,7 +6,7 @@ vehicle only changes parameters. See model.c for the equations.
 
 from __future__ import annotations
 
-from verifier.build.spec import InternalField, ModelSpec, local, output, param, real_input
+from verifier.fmubuild.spec import InternalField, ModelSpec, local, output, param, real_input
 
 STATES = ("x_t", "theta", "x_t_dot", "theta_dot", "T_m")
 

@@ -13,7 +13,7 @@ vehicle file, the ``hifi:`` section for the rest.
 
 from __future__ import annotations
 
-from verifier.build.spec import InternalField, ModelSpec, local, output, param, real_input
+from verifier.fmubuild.spec import InternalField, ModelSpec, local, output, param, real_input
 from verifier.vehicle import hifi_parameters
 
 #: C-side hard bound of RK4 sub-steps in one fmi2DoStep (model.c HIFI_MAX_SUBSTEPS)

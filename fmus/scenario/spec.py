@@ -15,7 +15,7 @@ Outputs are evaluated at the FMU's current time (t0 after initialisation, t + h 
 
 from __future__ import annotations
 
-from verifier.build.spec import ModelSpec, output, param
+from verifier.fmubuild.spec import ModelSpec, output, param
 
 TABLE_SIZE = 64
 KINDS = {"constant": 0, "step": 1, "sine": 2, "ramp": 3, "table": 4}

@@ -10,7 +10,7 @@ amplitude spectral density integrated over the Nyquist band of the sample rate
 
 from __future__ import annotations
 
-from verifier.build.spec import InternalField, ModelSpec, output, param, real_input
+from verifier.fmubuild.spec import InternalField, ModelSpec, output, param, real_input
 
 GYRO = ("imu_omega", "gyro_sensitivity", "gyro_full_scale", "gyro_noise_density", "gyro_bias",
         "gyro_dynamics", "gyro_natural_frequency", "gyro_damping", "noise", "seed",

@@ -6,8 +6,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..build import MODELS, build_fmus
-from ..build.compiler import CROSS_INSTALL, PLATFORMS, resolve_platforms
+from ..fmubuild import MODELS, build_fmus
+from ..fmubuild.compiler import CROSS_INSTALL, PLATFORMS, resolve_platforms
 from ..design import DesignInputs, design_controller
 from .options import positive_quantity
 from ..vehicle import load_vehicle

@@ -29,7 +29,7 @@ CACHE_ENV = "XDG_CACHE_HOME"
 _PACKAGE = Path(__file__).resolve().parents[1]          # verifier/
 
 #: source trees whose content determines the FMUs (relative to the repository root)
-_INPUT_DIRS = ("fmus", "verifier/build", "verifier/design", "verifier/model", "verifier/system")
+_INPUT_DIRS = ("fmus", "verifier/fmubuild", "verifier/design", "verifier/model", "verifier/system")
 _INPUT_FILES = ("verifier/vehicle.py", "verifier/units.py", "verifier/data/vehicle.yaml",
                 "verifier/master/default_system.py")
 _VERSIONED = ("fmpy", "numpy", "scipy", "control", "slycot")
@@ -45,8 +45,8 @@ def build_key() -> str:
     """SHA-256 (hex) of what determines the default FMUs (see the module docstring)."""
     from importlib.metadata import PackageNotFoundError, version
 
-    from ..build.builder import FMI_HEADERS, FMUS_DIR, fmi_headers_dir
-    from ..build.compiler import find_compiler, host_platform
+    from ..fmubuild.builder import FMI_HEADERS, FMUS_DIR, fmi_headers_dir
+    from ..fmubuild.compiler import find_compiler, host_platform
 
     root = FMUS_DIR.parent
     h = hashlib.sha256()
@@ -109,7 +109,7 @@ def cached_ssp(root: Path | None = None, name: str = SSP_NAME) -> Path:
 def build_into(folder: Path) -> Path:
     """Build the FMUs and the closed-loop SSPs (Plant and PlantHiFi), with every parameter
     value as SSV (as ``verify build`` writes them), into ``folder``; returns the default one."""
-    from ..build import build_fmus
+    from ..fmubuild import build_fmus
     from ..system.closed_loop import closed_loop_parameters, export_ssp
 
     fmus = build_fmus(out_dir=folder)

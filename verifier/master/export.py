@@ -29,7 +29,7 @@ def export_ssp(fmus: dict[str, Path], out_path: str | Path,
                parameters: dict[str, Any] | None = None, *, scenario: Scenario | None = None,
                start_time: float | None = None, stop_time: float | None = None) -> Path:
     """Write the closed loop of ``fmus`` (``{"Plant": path, ...}`` as returned by
-    ``verifier.build.build_fmus``) to ``out_path``.
+    ``verifier.fmubuild.build_fmus``) to ``out_path``.
 
     ``parameters`` (``component.variable`` -> SI value) become SSV parameter values;
     ``scenario`` adds :func:`verifier.scenario.scenario_parameters` (setpoint, push, initial
@@ -112,8 +112,8 @@ def bake_start_values(fmus: dict[str, Path], values: dict[str, Any],
 
     from fmpy import read_model_description
 
-    from ..build.builder import FMUS_DIR, MODELS, build_fmu, model_spec
-    from ..build.builder import resolve_design, resolve_vehicle
+    from ..fmubuild.builder import FMUS_DIR, MODELS, build_fmu, model_spec
+    from ..fmubuild.builder import resolve_design, resolve_vehicle
     from ..errors import ToolError
 
     vehicle = resolve_vehicle(None)

@@ -2,7 +2,7 @@
 
 Why a shared library compiled at first use rather than a C extension built at install: the
 project already needs a C compiler for its FMUs and has one driver for it
-(:mod:`verifier.build.compiler`); the kernel uses no Python C API, so one binary serves every
+(:mod:`verifier.fmubuild.compiler`); the kernel uses no Python C API, so one binary serves every
 Python version, ``pip install -e`` needs no build step, and the library is cached like the
 FMUs, in ``~/.cache/balance-verifier/kernel-<key>/`` where ``<key>`` is the SHA-256 of the
 source, the compiler command and the flags (built into a temporary file and renamed into
@@ -68,14 +68,14 @@ def _key(compiler: list[str]) -> str:
     h = hashlib.sha256(SOURCE.read_bytes())
     h.update(b"\0" + " ".join([shutil.which(compiler[0]) or compiler[0], *compiler[1:]])
              .encode())
-    from ..build.compiler import CFLAGS
+    from ..fmubuild.compiler import CFLAGS
     h.update(b"\0" + " ".join(CFLAGS).encode())
     return h.hexdigest()[:16]
 
 
 def library_path() -> Path:
     """The compiled kernel for this machine, built first if needed."""
-    from ..build.compiler import compile_shared_library, find_compiler, platform_folder
+    from ..fmubuild.compiler import compile_shared_library, find_compiler, platform_folder
     from .default_system import cache_root
 
     compiler = [*find_compiler(), *EXTRA_FLAGS]

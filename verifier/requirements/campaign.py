@@ -259,7 +259,7 @@ def _parameter_unit(node, where, name, scenario, system, spec):
     closed loop; a custom system's unit is the one the distribution is written in."""
     from .signals import fmi_unit_to_pint
     if system is None:
-        from ..build.builder import model_spec, resolve_vehicle
+        from ..fmubuild.builder import model_spec, resolve_vehicle
         from ..system.closed_loop import COMPONENTS
         comp, _, var = name.partition(".")
         model = COMPONENTS.get(comp)

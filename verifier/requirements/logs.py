@@ -322,7 +322,7 @@ def _scenario_fmu_defaults(components: list[str]) -> dict[str, Any]:
     """Start values of the Scenario FMU's parameters (``model_parameters`` leaves that FMU
     out: a run sets its parameters from the scenario). The SSP's parameter values hold
     them all, so a log records them all."""
-    from ..build.builder import model_spec, resolve_vehicle
+    from ..fmubuild.builder import model_spec, resolve_vehicle
     from ..system.closed_loop import COMPONENTS
     out: dict[str, Any] = {}
     for inst, model in COMPONENTS.items():

@@ -259,8 +259,8 @@ def catalog_from_specs(vehicle=None, design=None, plant: str = "Plant") -> Signa
     """Catalogue of the default closed loop from the FMU specs (no build needed); ``plant``:
     the FMU model of the ``plant`` component (PlantHiFi for ``system: hifi``)."""
     try:
-        from ..build.builder import model_spec, resolve_design, resolve_vehicle
-        from ..build.model_description import model_description_xml
+        from ..fmubuild.builder import model_spec, resolve_design, resolve_vehicle
+        from ..fmubuild.model_description import model_description_xml
         from ..system.closed_loop import COMPONENTS
     except ImportError as exc:
         raise ToolError(f"the FMU specs are not available: {exc}") from None

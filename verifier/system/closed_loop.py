@@ -198,7 +198,7 @@ def closed_loop_parameters(fmus: dict[str, Path], system: str = "default") -> di
 def export_ssp(fmus: dict[str, Path], out_path: str | Path,
                parameters: dict[str, Any] | None = None, *, start_time: float = 0.0,
                stop_time: float = 10.0, system: str = "default") -> Path:
-    """Write the closed loop of ``fmus`` (as returned by ``verifier.build.build_fmus``:
+    """Write the closed loop of ``fmus`` (as returned by ``verifier.fmubuild.build_fmus``:
     ``{"Plant": path, ...}``; instance names are the lower-case model names) to ``out_path``.
 
     ``parameters`` (``component.variable`` -> SI value) go to one SSV parameter set per
@@ -249,7 +249,7 @@ def default_ssp(build_dir: str | Path | None = None) -> Path:
     from ..master.default_system import SSP_NAME, build_into, cached_ssp
 
     if build_dir is None:
-        from ..build.builder import FMUS_DIR
+        from ..fmubuild.builder import FMUS_DIR
         for candidate in (Path("fmus/build") / SSP_NAME, FMUS_DIR / "build" / SSP_NAME):
             if candidate.is_file():
                 return candidate
@@ -263,7 +263,7 @@ def model_parameters(components, vehicle=None, design=None) -> dict[str, Any]:
     """Parameter values of the project's FMUs for another ``vehicle`` and/or ``design`` (the
     start values their specs would give), so a run can use them without rebuilding.
     ``components``: the instance names present in the system."""
-    from ..build.builder import model_spec, resolve_design, resolve_vehicle
+    from ..fmubuild.builder import model_spec, resolve_design, resolve_vehicle
 
     v = resolve_vehicle(vehicle)
     d = resolve_design(v, design)
@@ -304,7 +304,7 @@ def design_for_period(insts, scenario: Scenario, overrides, vehicle, design):
     period = keys.get("controller.period")
     if period is None or any(k.startswith(_GAINS) for k in keys):
         return design
-    from ..build.builder import resolve_vehicle
+    from ..fmubuild.builder import resolve_vehicle
     from ..design import DesignInputs, design_controller
 
     if not (isinstance(period, (int, float)) and math.isfinite(period) and period > 0):

@@ -1,4 +1,4 @@
-"""Write the FMI 2.0 ``modelDescription.xml`` of a :class:`~verifier.build.spec.ModelSpec`.
+"""Write the FMI 2.0 ``modelDescription.xml`` of a :class:`~verifier.fmubuild.spec.ModelSpec`.
 
 The text is deterministic (no date, fixed attribute order, floats as shortest round-trip
 ``repr``) so that identical inputs give byte-identical FMUs. ``ModelStructure`` always carries

@@ -1,7 +1,7 @@
 """Cost of the FMUs through fmpy: one plant doStep of 1 ms (Plant, and PlantHiFi with every
 effect on), and one closed-loop macro step.
 
-Run ``python -m verifier.build.benchmark [--fmus DIR] [--steps N]``. Prints wall-clock costs;
+Run ``python -m verifier.fmubuild.benchmark [--fmus DIR] [--steps N]``. Prints wall-clock costs;
 it is a measurement, not a test (timings depend on the machine).
 """
 

@@ -1,7 +1,7 @@
 """Python description of one FMU's interface: the single source of truth.
 
-Both ``modelDescription.xml`` (:mod:`verifier.build.model_description`) and the C header with
-the variable struct and value-reference table (:mod:`verifier.build.header`) are generated from
+Both ``modelDescription.xml`` (:mod:`verifier.fmubuild.model_description`) and the C header with
+the variable struct and value-reference table (:mod:`verifier.fmubuild.header`) are generated from
 a :class:`ModelSpec`, so names, types, value references and start values cannot drift apart.
 
 Value references are the 0-based position of the variable in ``ModelSpec.variables`` (unique
@@ -45,7 +45,7 @@ class Variable:
     variability: str             #: fixed | tunable | discrete | continuous
     description: str
     start: float | int | bool | None = None
-    unit: str | None = None      #: Real only; must be defined in verifier.build.fmi_units
+    unit: str | None = None      #: Real only; must be defined in verifier.fmubuild.fmi_units
     initial: str | None = None   #: exact | calculated (None: FMI default for the combination)
     depends: tuple[str, ...] | None = None
     initial_depends: tuple[str, ...] | None = None

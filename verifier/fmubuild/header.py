@@ -1,4 +1,4 @@
-"""Generate ``model_variables.h``: the C side of a :class:`~verifier.build.spec.ModelSpec`.
+"""Generate ``model_variables.h``: the C side of a :class:`~verifier.fmubuild.spec.ModelSpec`.
 
 It holds the value-reference macros, the ``ModelVariables`` struct (one member per FMI variable;
 scalar variables with a ``c_field`` such as ``M[0][2]`` are gathered into C arrays), the
@@ -58,7 +58,7 @@ def _c_literal(v) -> str:
 def header_text(spec: ModelSpec, guid: str) -> str:
     spec.check()
     ident = spec.model_identifier
-    out = [f"/* Generated from the Python spec of {ident} by verifier.build.header. Do not edit:",
+    out = [f"/* Generated from the Python spec of {ident} by verifier.fmubuild.header. Do not edit:",
            " * names, value references and start values are shared with modelDescription.xml. */",
            "#ifndef MODEL_VARIABLES_H", "#define MODEL_VARIABLES_H", "",
            "#include <stddef.h>", "#include <stdint.h>", '#include "fmi2TypesPlatform.h"', "",

@@ -127,7 +127,7 @@ def build_fmus(vehicle: Vehicle | str | os.PathLike | None = None, design=None,
         Subset of :data:`MODELS` to build (default: all).
     compiler : list of str, optional
         Compiler command for the host platform; default
-        :func:`verifier.build.compiler.find_compiler`.
+        :func:`verifier.fmubuild.compiler.find_compiler`.
     platforms : str or iterable of str, optional
         FMI 2.0 platform folders to put binaries in: ``linux64``, ``win64`` (``<id>.dll``),
         ``darwin64`` (``<id>.dylib``, universal x86-64 + arm64), or ``"all"``; a string may
