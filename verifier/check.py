@@ -33,7 +33,7 @@ import numpy as np
 
 from .requirements import checks as _ops
 from .requirements.checks import CheckResult
-from .requirements.signals import fmi_unit_to_pint
+from .units import fmi_unit_to_pint
 from .units import ureg
 
 __all__ = ["tracks", "always", "never", "settles", "eventually", "no_event", "Result"]

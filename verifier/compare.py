@@ -23,8 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .requirements.checks import tracking_distance
-from .requirements.signals import fmi_unit_to_pint
-from .units import ureg
+from .units import convert
 
 
 @dataclass
@@ -45,8 +44,7 @@ class SignalComparison:
 
 
 def _scale(src: str, dst: str) -> float:
-    a, b = fmi_unit_to_pint(src) or "dimensionless", fmi_unit_to_pint(dst) or "dimensionless"
-    return float(ureg.Quantity(1.0, a).to(b).magnitude)
+    return float(convert(1.0, src, dst))
 
 
 def compare_signal(name: str, baseline, run, *, abs_tol: float = 0.0, rel_tol: float = 0.0,

@@ -1,11 +1,16 @@
-"""Physical quantities at the boundaries: parse ``"10 cm"`` to SI and check its dimension.
+"""Physical quantities at the boundaries: parse ``"10 cm"`` to SI and check its dimension,
+read an FMU's unit names, convert between units.
 
-One pint registry for the whole tool; everything inside the tool is SI floats.
+One pint registry for the whole tool; everything inside the tool is SI floats. The one way
+to read an FMI unit name (``"m/s2"``, ``"N.m"``) is :func:`fmi_unit_to_pint`, the one way to
+convert a value or an array is :func:`convert`, the one way to turn an FMI ``BaseUnit``
+(SI exponents) into a dimension is :func:`base_unit_dimensions`.
 """
 
 from __future__ import annotations
 
 import math
+import re
 from functools import lru_cache
 
 import pint
@@ -76,19 +81,53 @@ def parse_quantity(value, unit: str) -> float:
     return si
 
 
-def to_si(magnitude: float, unit: str) -> float:
-    """SI value of ``magnitude`` expressed in ``unit``."""
-    return float(ureg.Quantity(magnitude, _unit(unit)).to_base_units().magnitude)
+#: FMI unit names whose spelling pint does not read as is
+_FMI_ALIASES = {"1": "", "-": "", "N.m": "N*m", "N.m.s/rad": "N*m*s/rad", "kg.m2": "kg*m^2",
+                "degC": "degC", "LSB": "LSB"}
 
 
-def from_si(value: float, unit: str) -> float:
-    """Express the SI ``value`` in ``unit`` (e.g. for reports: rad -> deg)."""
-    base = ureg.Quantity(1.0, _unit(unit)).to_base_units()
-    return float(value / base.magnitude)
+@lru_cache(maxsize=None)
+def fmi_unit_to_pint(name: str | None) -> str:
+    """Pint text of the FMI unit name ``name``: ``"m/s2"`` -> ``"m/s^2"``, ``"N.m"`` ->
+    ``"N*m"``; ``"1"``, ``""`` and ``None`` -> ``""`` (dimensionless). Pint text passes
+    through unchanged. Raises pint's UndefinedUnitError for a unit pint cannot read."""
+    if not name:
+        return ""
+    if name in _FMI_ALIASES:
+        return _FMI_ALIASES[name]
+    text = re.sub(r"(?<=[A-Za-z0-9)])\.(?=[A-Za-z(])", "*", name)
+    text = re.sub(r"(?<=[A-Za-z])(-?\d+)", r"^\1", text)
+    ureg.parse_units(text)  # raise early if pint cannot read it
+    return text
 
 
-def same_dimension(a: str, b: str) -> bool:
-    return _unit(a).dimensionality == _unit(b).dimensionality
+def convert(value, src: str | None, dst: str | None):
+    """``value`` (a number or a numpy array) given in unit ``src``, expressed in ``dst``.
+
+    Both are FMI unit names or pint text (``""``/``None``: dimensionless). Raises pint's
+    DimensionalityError when the two are not of one dimension. An offset unit (degC) is
+    converted with its offset."""
+    a, b = fmi_unit_to_pint(src) or "dimensionless", fmi_unit_to_pint(dst) or "dimensionless"
+    if a == b:
+        return value
+    return ureg.Quantity(value, _unit(a)).to(_unit(b)).magnitude
+
+
+#: pint's dimension of each SI base unit of FMI 2.0's ``BaseUnit`` (rad is dimensionless in
+#: SI, as in pint)
+_BASE = (("kg", "kilogram"), ("m", "meter"), ("s", "second"), ("A", "ampere"),
+         ("K", "kelvin"), ("mol", "mole"), ("cd", "candela"))
+
+
+def base_unit_dimensions(exponents) -> dict[str, int]:
+    """Pint dimensionality (``{"[length]": 1, "[time]": -1}``) of an FMI ``BaseUnit`` given
+    by its exponents of kg, m, s, A, K, mol, cd in that order."""
+    unit = ureg.dimensionless
+    for (_, name), e in zip(_BASE, exponents):
+        if e:
+            unit = unit * ureg.Unit(name) ** e
+    return {k: int(v) if float(v).is_integer() else float(v)
+            for k, v in dict(unit.dimensionality).items() if v}
 
 
 def _dim(d) -> str:

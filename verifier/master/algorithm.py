@@ -23,15 +23,18 @@ from ..log.writer import (META_PARAMETERS, META_RUN, META_SCENARIO, META_SHA256,
                           META_VERSIONS)
 from ..names import did_you_mean
 from ..scenario import Scenario
-from .fmu import STATUS, FMUInstance, FMUStatusError, sha256
+from .fmu import FMUInstance, FMUStatusError, sha256
 from .loop import StepFailure, run_steps
-from .result import RunResult
 from .plan import TYPES, CompPlan, TypedBuffer
+from .result import RunResult
+from .status import FmiStatus, RunStatus
 
 #: communication points per chunk handed to the observers
 CHUNK_STEPS = 1024
 KERNELS = ("c", "python")
 KERNEL_ENV = "VERIFIER_KERNEL"
+#: fmi2Warning events recorded per run (the rest are counted only)
+MAX_WARNING_EVENTS = 20
 
 
 def _kernel_choice(kernel: str | None) -> str:
@@ -114,6 +117,9 @@ def stop_flag(plans, stop_outputs: dict[str, tuple[str, str]]):
         raise InputError(f"one stop output at most, got {', '.join(stop_outputs)}",
                          field="stop_when")
     (key, (status, reason)), = stop_outputs.items()
+    if status not in _CLEAN_STOPS:
+        raise InputError(f"stop output {key}: status {status!r} is not a clean end "
+                         f"({', '.join(_CLEAN_STOPS)})", field="stop_when")
     comp, _, var = key.partition(".")
     by_name = {p.name: p for p in plans}
     if comp not in by_name:
@@ -124,7 +130,11 @@ def stop_flag(plans, stop_outputs: dict[str, tuple[str, str]]):
     if var not in names:
         raise InputError(f"stop output {key}: {comp} has no Boolean output '{var}'"
                          f"{did_you_mean(var, names)}", field="stop_when")
-    return b.out, names.index(var), comp, var, status, reason
+    return b.out, names.index(var), comp, var, RunStatus(status), reason
+
+
+#: run statuses a stop output may end a run with
+_CLEAN_STOPS = tuple(s.value for s in RunStatus if s.clean and s != RunStatus.OK)
 
 
 class _Run:
@@ -146,14 +156,14 @@ class _Run:
 
     # -- events ----------------------------------------------------------------------------
     def event(self, t: float, kind: str, component: str = "", message: str = "") -> None:
-        ev = Event(t, kind, component, message)
+        ev = Event(t, str(kind), component, message)
         self.events.append(ev)
         for obs in self.observers:
             obs.event(self, ev)
 
     def on_warning(self, component: str, function: str, t: float) -> None:
         self.warnings_seen += 1
-        if self.warnings_seen <= 20:
+        if self.warnings_seen <= MAX_WARNING_EVENTS:
             msg = self.insts[component].last_message().lstrip(": ")
             self.event(t, "warning", component, f"{function} returned fmi2Warning"
                        + (f": {msg}" if msg else ""))
@@ -187,7 +197,7 @@ class _Run:
     # -- FMI calls outside the loop --------------------------------------------------------
     def _call(self, inst: FMUInstance, what: str, status: int) -> None:
         inst.call(what, status)
-        if status == 1:
+        if status == FmiStatus.WARNING:
             self.on_warning(inst.name, what, self.t0)
 
     def initialise(self) -> None:
@@ -302,8 +312,8 @@ class _Run:
             obs.chunk(self, k0, rows)
 
     def execute(self) -> RunResult:
-        status, message, k_reached = "completed", "", 0
-        failed: dict[str, int] = {}
+        status, message, k_reached = RunStatus.COMPLETED, "", 0
+        failed: dict[str, FmiStatus] = {}
         end: dict[str, Any] = {}
         rejected = False
         chunk = min(self.chunk_steps, self.n)
@@ -338,17 +348,19 @@ class _Run:
                         except StepFailure as later:   # failed finishing the step
                             ended, exc = None, later
                         if ended is not None:
-                            return self._finish("terminated", ended[1], ended[0], failed, end)
+                            return self._finish(RunStatus.TERMINATED, ended[1], ended[0],
+                                                failed, end)
                         failed[exc.component] = exc.status
                         t = self.t0 + exc.k * self.h
                         msg = self.insts[exc.component].last_message().lstrip(": ")
-                        status = STATUS[exc.status].lower()
+                        status = exc.status.run_status
                         message = (f"{exc.component}: {exc.function} at t = {t:.9g} s "
-                                   f"returned fmi2{STATUS[exc.status]}"
+                                   f"returned {exc.status.fmi_name}"
                                    + (f": {msg}" if msg else ""))
                         # every component not yet logged at point k is logged as it stands
-                        # (the start routes of step k are applied already)
-                        for p in self.plans[exc.position + (1 if exc.emitted else 0):]:
+                        # (the start routes of step k are applied already; the failing one
+                        # was logged before its first call of the step)
+                        for p in self.plans[exc.position + 1:]:
                             p.capture(exc.k - k0)
                         self.deliver(k0, exc.k - k0 + 1)
                         self.event(t, status, exc.component, message)
@@ -373,12 +385,12 @@ class _Run:
                 self.event(t, kind, comp, message)
             return self._finish(status, message, k_reached, failed, end)
         except BaseException as exc:
-            end.update({"status": "error", "message": f"master stopped: {exc!r}"})
+            end.update({"status": str(RunStatus.ERROR), "message": f"master stopped: {exc!r}"})
             raise
         finally:
             self._teardown(failed)
             for obs in self.observers:
-                obs.ended(self, end or {"status": "error", "message": "unknown"},
+                obs.ended(self, end or {"status": str(RunStatus.ERROR), "message": "unknown"},
                           discard=rejected)
 
     def terminated(self, exc: StepFailure, k0: int) -> tuple[int, str] | None:
@@ -389,7 +401,7 @@ class _Run:
         from .loop import complete_step
 
         inst = self.insts[exc.component]
-        if exc.status != 2 or exc.function != "fmi2DoStep":
+        if exc.status != FmiStatus.DISCARD or exc.function != "fmi2DoStep":
             return None
         reached = inst.terminated_at()
         if reached is False:
@@ -411,17 +423,17 @@ class _Run:
         t = self.t0 + k * self.h
         msg = inst.last_message().lstrip(": ")
         message = f"terminated by {exc.component} at t = {t:.9g} s" + (f": {msg}" if msg else "")
-        self.event(t, "terminated", exc.component, message)
+        self.event(t, RunStatus.TERMINATED, exc.component, message)
         return k, message
 
     def rejected_input(self, exc: FMUStatusError) -> InputError:
         """InputError for an FMU that refused its values in initialization, naming the
         values this run set on it and, for one scenario parameter, its file:line."""
         comp = exc.component
-        reason = exc.message or f"{exc.function} returned fmi2{STATUS[exc.status]}"
+        reason = exc.message or f"{exc.function} returned {exc.status.fmi_name}"
         mine = [k for k in self.explicit if k.partition(".")[0] == comp]
         text = (f"{comp} rejected its parameter values at initialization "
-                f"({exc.function} returned fmi2{STATUS[exc.status]}): {reason}")
+                f"({exc.function} returned {exc.status.fmi_name}): {reason}")
         if mine:
             text += f" (set for this run: {', '.join(mine)})"
         in_file = [k for k in mine if k in self.scenario.parameters]
@@ -434,7 +446,7 @@ class _Run:
         if getattr(self, "_ckernel", None) is not None and self.profile:
             self.fmu_time = self._ckernel.fmu_time.value
         t_end = self.t0 + max(k_last, 0) * self.h
-        end.update({"status": status, "message": message, "end_time_s": repr(t_end),
+        end.update({"status": str(status), "message": message, "end_time_s": repr(t_end),
                     "steps_done": str(max(k_last, 0)),
                     "failed_components": ",".join(sorted(failed))})
         signals = self.recorder.signals(self, k_last + 1) if self.recorder else {}
@@ -446,18 +458,18 @@ class _Run:
                          parameters={f"{c}.{v}": val for c, vs in self.values.items()
                                      for v, val in vs.items()})
 
-    def _teardown(self, failed: dict[str, int]) -> None:
+    def _teardown(self, failed: dict[str, FmiStatus]) -> None:
         for p in self.plans:
             inst = p.inst
-            st = failed.get(p.name, 0)
+            st = failed.get(p.name, FmiStatus.OK)
             if inst.component is None:
                 continue
-            if st >= 4:
+            if st >= FmiStatus.FATAL:
                 # fmi2Fatal: no further call is allowed on the instance, not even free
                 inst.component = None
                 inst.slave = None
                 continue
-            if st < 3:
+            if st < FmiStatus.ERROR:   # after fmi2Error only fmi2FreeInstance is allowed
                 try:
                     inst.slave.fmi2Terminate(inst.component)
                 except Exception:

@@ -12,13 +12,10 @@ from ..errors import InputError, ToolError
 from ..names import did_you_mean
 from ..scenario import Scenario, scenario_parameters
 from ..system.model import SystemStructure
+from ..units import base_unit_dimensions
 from .fmu import FMUInstance, settable_before_initialization
 from .limits import check_representable
 from .plan import TYPES
-
-_PINT_DIM = {"kg": "[mass]", "m": "[length]", "s": "[time]", "A": "[current]",
-             "K": "[temperature]", "mol": "[substance]", "cd": "[luminosity]"}
-
 
 def _unit_def(inst: FMUInstance, system: SystemStructure, name: str | None):
     """(factor, offset, dimension tuple) of unit ``name`` or None if unknown."""
@@ -122,7 +119,7 @@ def _dims_of(inst: FMUInstance, system: SystemStructure, unit: str | None):
     u = _unit_def(inst, system, unit)
     if u is None:
         return None
-    return {_PINT_DIM[k]: e for k, e in zip(("kg", "m", "s", "A", "K", "mol", "cd"), u[2]) if e}
+    return base_unit_dimensions(u[2])
 
 
 def _coerce(name: str, v, value, dims, inst, system, error) -> Any:

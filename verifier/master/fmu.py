@@ -22,11 +22,11 @@ from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFr
 
 from .. import crash
 from ..errors import InputError, ToolError
+from .status import FmiStatus
 from .variables import VariableRecord, variable_records
 
-__all__ = ["FMUInstance", "FMUStatusError", "VariableRecord", "STATUS", "sha256"]
+__all__ = ["FMUInstance", "FMUStatusError", "VariableRecord", "sha256"]
 
-STATUS = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")
 SUPPORTED_TYPES = ("Real", "Integer", "Boolean")
 #: fmi2StatusKind values (fmi2FunctionTypes.h)
 FMI2_LAST_SUCCESSFUL_TIME = 2
@@ -112,7 +112,7 @@ class FMUInstance:
         self.slave: FMU2Slave | None = None
         self.component = None
         self.messages: deque[tuple[int, str]] = deque(maxlen=50)
-        self.worst_status = 0
+        self.worst_status = FmiStatus.OK
 
     # -- structure -----------------------------------------------------------------------
     def outputs(self) -> list:
@@ -197,16 +197,17 @@ class FMUInstance:
     def last_message(self) -> str:
         """``": text"`` of the FMU's latest messages of Discard or worse (the model's reason
         and the glue's summary), else of the latest message, else ``""``."""
-        bad = [text for status, text in self.messages if status >= 2][-2:]
+        bad = [text for status, text in self.messages if status >= FmiStatus.DISCARD][-2:]
         if bad:
             return ": " + "; ".join(bad)
         return f": {self.messages[-1][1]}" if self.messages else ""
 
-    def call(self, what: str, status: int) -> int:
+    def call(self, what: str, status: int) -> FmiStatus:
         """Check the status of a non-hot-path call; raise FMUStatusError above Warning."""
+        status = FmiStatus(status)
         if status > self.worst_status:
             self.worst_status = status
-        if status > 1:
+        if status > FmiStatus.WARNING:
             raise FMUStatusError(self.name, what, status, self.last_message().lstrip(": "))
         return status
 
@@ -222,7 +223,7 @@ class FMUInstance:
             st = dll.fmi2GetBooleanStatus(self.component, FMI2_TERMINATED, ctypes.byref(flag))
         except Exception:
             return False
-        if st != 0 or not flag.value:
+        if st != FmiStatus.OK or not flag.value:
             return False
         t = ctypes.c_double(0.0)
         try:
@@ -230,7 +231,7 @@ class FMUInstance:
                                        ctypes.byref(t))
         except Exception:
             return None
-        return t.value if st == 0 else None
+        return t.value if st == FmiStatus.OK else None
 
     def free(self) -> None:
         if self.slave is not None:
@@ -259,11 +260,7 @@ class FMUStatusError(Exception):
     def __init__(self, component: str, function: str, status: int, message: str = ""):
         self.component = component
         self.function = function
-        self.status = status
+        self.status = FmiStatus(status)
         self.message = message
-        text = f"{component}: {function} returned fmi2{STATUS[status]}"
+        text = f"{component}: {function} returned {self.status.fmi_name}"
         super().__init__(text + (f" ({message})" if message else ""))
-
-    @property
-    def kind(self) -> str:
-        return STATUS[self.status].lower()

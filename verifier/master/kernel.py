@@ -200,5 +200,5 @@ class CKernel:
         if reached < 0:
             f = self._failure
             raise StepFailure(f.k, f.position, self.comps[f.position].name,
-                              FUNCTIONS[f.function], f.status, True)
+                              FUNCTIONS[f.function], f.status)
         return reached

@@ -31,24 +31,21 @@ kernel="python")`` selects this one).
 
 from __future__ import annotations
 
-from .fmu import STATUS
-
-MAX_WARNING_EVENTS = 20
+from .status import FmiStatus
 
 
 class StepFailure(Exception):
     """An FMU call in the loop returned Discard/Error/Fatal at step ``k``; ``position`` is the
-    index in the order of the component, ``emitted`` whether its point k was already logged."""
+    index in the order of the component. Every call of a step comes after the component's
+    point k was captured, so components up to ``position`` hold point k."""
 
-    def __init__(self, k: int, position: int, component: str, function: str, status: int,
-                 emitted: bool):
+    def __init__(self, k: int, position: int, component: str, function: str, status: int):
         self.k = k
         self.position = position
         self.component = component
         self.function = function
-        self.status = status
-        self.emitted = emitted
-        super().__init__(f"{component}: {function} returned fmi2{STATUS[status]}")
+        self.status = FmiStatus(status)
+        super().__init__(f"{component}: {function} returned {self.status.fmi_name}")
 
 
 def run_steps(comps, k_first: int, k_end: int, t0: float, h: float, on_warning,
@@ -96,30 +93,30 @@ def run_steps(comps, k_first: int, k_end: int, t0: float, h: float, on_warning,
             if set_r is not None:
                 st = set_r(ptr, vri_r, ni_r, in_r)
                 if st:
-                    _check(st, k, pos, name, "fmi2SetReal", True, on_warning, t)
+                    _check(st, k, pos, name, "fmi2SetReal", on_warning, t)
             if set_i is not None:
                 st = set_i(ptr, vri_i, ni_i, in_i)
                 if st:
-                    _check(st, k, pos, name, "fmi2SetInteger", True, on_warning, t)
+                    _check(st, k, pos, name, "fmi2SetInteger", on_warning, t)
             if set_b is not None:
                 st = set_b(ptr, vri_b, ni_b, in_b)
                 if st:
-                    _check(st, k, pos, name, "fmi2SetBoolean", True, on_warning, t)
+                    _check(st, k, pos, name, "fmi2SetBoolean", on_warning, t)
             st = do_step(ptr, t, h, 1)
             if st:
-                _check(st, k, pos, name, "fmi2DoStep", True, on_warning, t)
+                _check(st, k, pos, name, "fmi2DoStep", on_warning, t)
             if get_r is not None:
                 st = get_r(ptr, vro_r, no_r, out_r)
                 if st:
-                    _check(st, k, pos, name, "fmi2GetReal", True, on_warning, t + h)
+                    _check(st, k, pos, name, "fmi2GetReal", on_warning, t + h)
             if get_i is not None:
                 st = get_i(ptr, vro_i, no_i, out_i)
                 if st:
-                    _check(st, k, pos, name, "fmi2GetInteger", True, on_warning, t + h)
+                    _check(st, k, pos, name, "fmi2GetInteger", on_warning, t + h)
             if get_b is not None:
                 st = get_b(ptr, vro_b, no_b, out_b)
                 if st:
-                    _check(st, k, pos, name, "fmi2GetBoolean", True, on_warning, t + h)
+                    _check(st, k, pos, name, "fmi2GetBoolean", on_warning, t + h)
         if flag_buf is not None and flag_buf[flag_idx]:
             return k + 1
     return k_end
@@ -148,22 +145,22 @@ def complete_step(comps, k: int, position: int, t0: float, h: float, on_warning,
                 if b.n_in:
                     st = setf(ptr, b.vr_in, b.n_in, b.inp)
                     if st:
-                        _check(st, k, pos, c.name, what, True, on_warning, t)
+                        _check(st, k, pos, c.name, what, on_warning, t)
             st = inst.f_doStep(ptr, t, h, 1)
             if st:
-                _check(st, k, pos, c.name, "fmi2DoStep", True, on_warning, t)
+                _check(st, k, pos, c.name, "fmi2DoStep", on_warning, t)
         for b, getf, what in ((c.real, inst.f_getReal, "fmi2GetReal"),
                               (c.integer, inst.f_getInteger, "fmi2GetInteger"),
                               (c.boolean, inst.f_getBoolean, "fmi2GetBoolean")):
             if b.n_out:
                 st = getf(ptr, b.vr_out, b.n_out, b.out)
                 if st:
-                    _check(st, k, pos, c.name, what, True, on_warning, t + h)
+                    _check(st, k, pos, c.name, what, on_warning, t + h)
 
 
-def _check(status: int, k: int, pos: int, name: str, function: str, emitted: bool,
-           on_warning, t: float) -> None:
-    if status == 1:
+def _check(status: int, k: int, pos: int, name: str, function: str, on_warning,
+           t: float) -> None:
+    if status == FmiStatus.WARNING:
         on_warning(name, function, t)
         return
-    raise StepFailure(k, pos, name, function, status, emitted)
+    raise StepFailure(k, pos, name, function, status)

@@ -8,6 +8,7 @@ from typing import Any
 
 from ..log.data import Event, Signal
 from ..names import did_you_mean
+from .status import RunStatus
 
 
 @dataclass
@@ -22,7 +23,7 @@ class RunResult:
     """
 
     signals: dict[str, Signal]
-    status: str
+    status: RunStatus
     events: list[Event]
     scheme: str
     order: list[str]
@@ -47,4 +48,4 @@ class RunResult:
 
     @property
     def ok(self) -> bool:
-        return self.status in ("completed", "fallen", "stopped", "terminated")
+        return RunStatus(self.status).clean and self.status != RunStatus.OK

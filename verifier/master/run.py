@@ -27,6 +27,7 @@ from .fmu import FMUInstance
 from .graph import check_order, gauss_seidel_order, initialization_order
 from .observers import LogObserver, Recorder
 from .result import RunResult
+from .status import RunStatus
 
 __all__ = ["simulate", "RunResult", "default_ssp", "model_parameters", "MAX_RECORD_BYTES"]
 
@@ -151,7 +152,7 @@ def simulate(scenario: Scenario | str | Path | None = None, *, ssp: str | Path |
         if stop_when is None:
             stop_when = closed_loop_stop_outputs(insts) if stop_on_fallen else {}
         elif not isinstance(stop_when, dict):
-            stop_when = {name: ("stopped", "") for name in ([stop_when] if isinstance(
+            stop_when = {name: (RunStatus.STOPPED, "") for name in ([stop_when] if isinstance(
                 stop_when, str) else stop_when)}
         stop = stop_flag(plans, stop_when)
         if record:

@@ -9,7 +9,6 @@ FMU's declared unit. A catalogue can also come from a log (its channel schemas) 
 from __future__ import annotations
 
 import io
-import re
 import xml.etree.ElementTree as ET
 import zipfile
 from dataclasses import dataclass
@@ -17,12 +16,7 @@ from pathlib import Path
 
 from ..errors import InputError, ToolError
 from ..names import did_you_mean
-from ..units import ureg
-
-#: FMI unit names whose spelling pint does not read as is
-_FMI_ALIASES = {"1": "", "-": "", "N.m": "N*m", "N.m.s/rad": "N*m*s/rad", "kg.m2": "kg*m^2",
-                "degC": "degC", "LSB": "LSB"}
-
+from ..units import fmi_unit_to_pint  # noqa: F401  (also imported from here by older callers)
 
 @dataclass(frozen=True)
 class SignalInfo:
@@ -34,18 +28,6 @@ class SignalInfo:
     type: str = "Real"
     causality: str = "output"
     description: str = ""
-
-
-def fmi_unit_to_pint(name: str | None) -> str:
-    """``"m/s2"`` -> ``"m/s^2"``, ``"N.m"`` -> ``"N*m"``; ``None`` -> ``""``."""
-    if not name:
-        return ""
-    if name in _FMI_ALIASES:
-        return _FMI_ALIASES[name]
-    text = re.sub(r"(?<=[A-Za-z0-9)])\.(?=[A-Za-z(])", "*", name)
-    text = re.sub(r"(?<=[A-Za-z])(-?\d+)", r"^\1", text)
-    ureg.parse_units(text)  # raise early if pint cannot read it
-    return text
 
 
 class SignalCatalog:
