@@ -278,6 +278,11 @@ class LogWriter:
         self._file.metadata(name, {str(k): v if isinstance(v, str) else json.dumps(v)
                                    for k, v in data.items()})
 
+    def manifest(self, manifest) -> None:
+        """The run manifest (a :class:`verifier.log.manifest.RunManifest`): its records."""
+        for name, data in manifest.records():
+            self.metadata(name, data)
+
     def channel(self, component: str, fields: list[Field]) -> Channel:
         proto = proto_names([f.name for f in fields])
         schema = file_descriptor_set(PACKAGE, component, list(zip(proto, [f.type for f in

@@ -9,7 +9,6 @@ The stop condition is a declared Boolean output (``stop_outputs``: ``component.v
 from __future__ import annotations
 
 import ctypes
-import json
 import platform as _platform
 import sys
 import time
@@ -19,8 +18,8 @@ from typing import Any
 
 from ..errors import InputError
 from ..log.data import Event
-from ..log.writer import (META_PARAMETERS, META_RUN, META_SCENARIO, META_SHA256, META_SIGNALS,
-                          META_VERSIONS)
+from ..log.manifest import RunManifest
+from ..log.writer import META_SIGNALS
 from ..names import did_you_mean
 from ..scenario import Scenario
 from .fmu import FMUInstance, FMUStatusError, sha256
@@ -171,26 +170,17 @@ class _Run:
     # -- metadata --------------------------------------------------------------------------
     def write_metadata(self, w) -> None:
         sc = self.scenario
-        w.metadata(META_RUN, {
-            "status": "started", "scheme": self.scheme, "order": ",".join(self.order),
-            "cut": ",".join(f"{a}->{b}" for a, b in sorted(self.cut or ())),
-            "step_s": repr(self.h), "start_s": repr(self.t0),
-            "stop_s": repr(self.t0 + self.n * self.h), "steps": str(self.n),
-            # the file name only: a path would differ between machines and temp folders;
-            # the content is identified by its SHA-256 in the sha256 record
-            "seed": str(sc.seed), "ssp": self.ssp_path.name,
-            "time_grid": "t_k = start + k * step; log_time = round(t_k * 1e9) ns",
-        })
-        w.metadata(META_SCENARIO, {
-            "file": Path(sc.file).name if sc.file else "", "text": sc.text or "",
-            "parsed": json.dumps(_scenario_dict(sc), sort_keys=True),
-        })
         hashes = {name: inst.sha256 for name, inst in self.insts.items()}
         hashes["ssp"] = sha256(self.ssp_path)
-        w.metadata(META_SHA256, hashes)
-        w.metadata(META_VERSIONS, _versions())
-        w.metadata(META_PARAMETERS, {f"{c}.{v}": repr(val) for c, vs in self.values.items()
-                                     for v, val in sorted(vs.items())})
+        params = {f"{c}.{v}": repr(val) for c, vs in self.values.items()
+                  for v, val in sorted(vs.items())}
+        w.manifest(RunManifest(
+            scheme=self.scheme, step_s=self.h, start_s=self.t0,
+            stop_s=self.t0 + self.n * self.h, steps=self.n, seed=sc.seed,
+            order=tuple(self.order), cut=tuple(sorted(self.cut or ())), ssp=self.ssp_path.name,
+            scenario_file=Path(sc.file).name if sc.file else "", scenario_text=sc.text or "",
+            scenario_parsed=_scenario_dict(sc), sha256=hashes, versions=_versions(),
+            parameters=params))
         w.metadata(META_SIGNALS, {f"{p.name}.{v.name}": (v.unit or "")
                                   for p in self.plans for v, _ in p.fields()})
 

@@ -230,12 +230,3 @@ def _plot_in_unit(plot: dict, req: Requirement) -> dict:
         else:
             out[key] = value
     return out
-
-
-def evaluate_run(rf: RequirementFile, signals: dict, events=(), *, status: str = "ok",
-                 only: list[str] | None = None) -> list[RequirementResult]:
-    """Every requirement of ``rf`` (or the ids in ``only``) on one run's signals."""
-    sc = rf.scenario
-    return [evaluate_requirement(r, signals, events, start=sc.start, stop=sc.stop,
-                                 step=sc.step, status=status)
-            for r in rf.requirements if only is None or r.id in only]
