@@ -9,10 +9,11 @@ from pathlib import Path
 from ..errors import InputError, ToolError
 from ..log import read_log
 from ..log.manifest import RunManifest
+from ..units import fmi_unit_to_pint
 from .loader import RequirementFile
 from .recorded import RecordedRun
 from .run_audit import compare_metadata
-from .signals import SignalCatalog, SignalInfo, default_catalog, fmi_unit_to_pint
+from .signals import SignalCatalog, SignalInfo, default_catalog
 
 
 def read_mcap_log(path: Path, rf: RequirementFile) -> RecordedRun:
