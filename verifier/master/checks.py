@@ -23,10 +23,9 @@ def _unit_def(inst: FMUInstance, system: SystemStructure, name: str | None):
         return None
     u = inst.units.get(name)
     if u is not None:
-        b = u.baseUnit
-        if b is None:
+        if u.exponents is None:
             return 1.0, 0.0, (0,) * 7
-        return b.factor, b.offset, (b.kg, b.m, b.s, b.A, b.K, b.mol, b.cd)
+        return u.factor, u.offset, u.exponents[:7]   # rad is dimensionless, as in SI
     su = system.units.get(name)
     if su is not None:
         return su.factor, su.offset, su.dimension()

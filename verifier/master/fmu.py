@@ -22,8 +22,8 @@ from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFr
 
 from .. import crash
 from ..errors import InputError, ToolError
+from ..system.variables import VariableRecord, unit_definitions, variable_records
 from .status import FmiStatus
-from .variables import VariableRecord, variable_records
 
 __all__ = ["FMUInstance", "FMUStatusError", "VariableRecord", "sha256"]
 
@@ -104,7 +104,7 @@ class FMUInstance:
         #: name -> VariableRecord (unit, display unit, min, max, nominal resolved through
         #: the variable's declaredType): the one record the checks, plan and log use
         self.variables = variable_records(md)
-        self.units = {u.name: u for u in md.unitDefinitions}
+        self.units = unit_definitions(md)
         self.stateful = len(md.derivatives) > 0
         self.sha256 = sha256(self.path)
         self._unzip_root = Path(unzip_dir) if unzip_dir else None

@@ -8,7 +8,6 @@ FMU's declared unit. A catalogue can also come from a log (its channel schemas) 
 
 from __future__ import annotations
 
-import io
 import xml.etree.ElementTree as ET
 import zipfile
 from dataclasses import dataclass
@@ -16,6 +15,7 @@ from pathlib import Path
 
 from ..errors import InputError, ToolError
 from ..names import did_you_mean
+from ..system.variables import BASE_UNITS, read_variables
 from ..units import fmi_unit_to_pint  # noqa: F401  (also imported from here by older callers)
 
 @dataclass(frozen=True)
@@ -70,29 +70,16 @@ class SignalCatalog:
 
 def variables_from_model_description(xml_text: bytes | str, component: str) -> dict[str, SignalInfo]:
     """Every ScalarVariable of one FMU as ``component.name`` -> :class:`SignalInfo`, from the
-    master's typed records (:mod:`verifier.master.variables`: the unit through the variable's
+    typed records of :mod:`verifier.system.variables` (the unit through the variable's
     ``declaredType`` when it has none of its own)."""
-    from fmpy import read_model_description
-
-    from ..master.variables import variable_records
-
     if isinstance(xml_text, str):
         xml_text = xml_text.encode("utf-8")
-    buf = io.BytesIO()
-    with zipfile.ZipFile(buf, "w") as z:
-        z.writestr("modelDescription.xml", xml_text)
-    buf.seek(0)
-    try:
-        md = read_model_description(buf, validate=False)
-    except Exception as exc:  # fmpy raises assorted errors for broken XML
-        raise ToolError(f"modelDescription.xml of '{component}' cannot be read: {exc}") from None
-    root = ET.fromstring(xml_text)
-    return catalog_entries(variable_records(md), component, root)
+    return catalog_entries(read_variables(xml_text, f"'{component}'"), component)
 
 
-def catalog_entries(records: dict, component: str, root=None) -> dict[str, SignalInfo]:
-    """``component.name`` -> :class:`SignalInfo` of typed variable records (``root``: the
-    modelDescription XML, to spell units pint cannot read from their BaseUnit)."""
+def catalog_entries(records: dict, component: str) -> dict[str, SignalInfo]:
+    """``component.name`` -> :class:`SignalInfo` of typed variable records; a unit pint
+    cannot read by its name is spelt from its FMI ``BaseUnit``."""
     out: dict[str, SignalInfo] = {}
     for rec in records.values():
         if rec.type not in ("Real", "Integer", "Boolean", "Enumeration"):
@@ -101,31 +88,22 @@ def catalog_entries(records: dict, component: str, root=None) -> dict[str, Signa
         try:
             unit_text = fmi_unit_to_pint(unit)
         except Exception:
-            try:
-                unit_text = _base_unit_text(root, unit) if root is not None else unit
-            except ToolError:  # e.g. a noise density per sqrt(Hz): not usable in a bound
-                unit_text = unit
+            # e.g. a noise density per sqrt(Hz), which has no BaseUnit: not usable in a bound
+            unit_text = _base_unit_text(rec.unit_definition) or unit
         out[f"{component}.{rec.name}"] = SignalInfo(
             name=f"{component}.{rec.name}", unit=unit_text, type=rec.type,
             causality=rec.causality or "local", description=rec.description or "")
     return out
 
 
-def _base_unit_text(root, unit: str) -> str:
-    """Pint expression of an FMI unit from its <BaseUnit> exponents and factor."""
-    for u in root.iter("Unit"):
-        if u.get("name") != unit:
-            continue
-        base = u.find("BaseUnit")
-        if base is None:
-            break
-        parts = [f"{float(base.get('factor', 1.0))!r}"]
-        for key in ("kg", "m", "s", "A", "K", "mol", "cd", "rad"):
-            exp = int(base.get(key, 0))
-            if exp:
-                parts.append(f"{key}^{exp}")
-        return "*".join(parts)
-    raise ToolError(f"unit '{unit}' of the modelDescription is not understood")
+def _base_unit_text(definition) -> str | None:
+    """Pint expression of an FMI unit from its ``BaseUnit`` exponents and factor (None when
+    the model description gives no BaseUnit for it)."""
+    if definition is None or definition.exponents is None:
+        return None
+    parts = [f"{definition.factor!r}"]
+    parts += [f"{key}^{exp}" for key, exp in zip(BASE_UNITS, definition.exponents) if exp]
+    return "*".join(parts)
 
 
 def catalog_from_fmus(fmus: dict[str, str | Path]) -> SignalCatalog:

@@ -13,16 +13,15 @@
 from __future__ import annotations
 
 import math
-from functools import lru_cache
 from pathlib import Path
 from typing import Any
-
-from fmpy import read_model_description
 
 from ..errors import InputError, ToolError
 from ..names import did_you_mean
 from .model import Component, Connection, Connector, Parameter, SystemStructure, Unit
 from .ssp_write import write_ssp
+from .variables import (BASE_UNITS, read_model_description, read_variables, unit_definitions,
+                        variable_records)
 
 SYSTEM_NAME = "BalancingRobot"
 #: system name -> (SSP system name, FMU model of the ``plant`` component). ``hifi`` runs the
@@ -91,20 +90,16 @@ def structure_from_fmus(name: str, fmus: dict[str, Path],
     model descriptions."""
     system = SystemStructure(name=name)
     for inst, path in fmus.items():
-        md = read_model_description(str(path), validate=False)
+        md = read_model_description(path)
         comp = Component(name=inst, source=f"resources/{Path(path).name}", fmu_path=Path(path))
-        from ..master.variables import variable_records   # here: verifier.master imports this module
         for v in variable_records(md).values():   # units through declaredType too
             if v.causality in ("input", "output") and v.type in ("Real", "Integer", "Boolean"):
                 comp.connectors[v.name] = Connector(v.name, v.causality, v.type,
                                                     v.unit if v.type == "Real" else None)
-        for u in md.unitDefinitions:
+        for u in unit_definitions(md).values():
             if u.name not in system.units:
-                b = u.baseUnit
-                exps = {k: getattr(b, k) for k in ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
-                        if b is not None and getattr(b, k)}
-                system.units[u.name] = Unit(u.name, exps, b.factor if b else 1.0,
-                                            b.offset if b else 0.0)
+                exps = {k: e for k, e in zip(BASE_UNITS, u.exponents or ()) if e}
+                system.units[u.name] = Unit(u.name, exps, u.factor, u.offset)
         system.components[inst] = comp
     for se, sc, ee, ec in connections:
         if se not in system.components or ee not in system.components:
@@ -117,18 +112,6 @@ def structure_from_fmus(name: str, fmus: dict[str, Path],
     return system
 
 
-@lru_cache(maxsize=32)
-def _variables_cached(path: str, mtime: float) -> dict:
-    md = read_model_description(path, validate=False)
-    from ..master.variables import variable_records   # here: verifier.master imports this module
-    return variable_records(md)
-
-
-def _variables(path) -> dict:
-    """Model variables by name of the FMU at ``path`` (read once per file version)."""
-    return _variables_cached(str(path), Path(path).stat().st_mtime)
-
-
 def add_parameters(system: SystemStructure, parameters: dict[str, Any]) -> None:
     """Bind ``component.variable`` -> value (SI) as SSV parameters, typed from the FMU."""
     for key, value in parameters.items():
@@ -137,7 +120,7 @@ def add_parameters(system: SystemStructure, parameters: dict[str, Any]) -> None:
             raise InputError(f"unknown component '{inst}'"
                              f"{did_you_mean(inst, system.components)}", field=key)
         comp = system.components[inst]
-        variables = _variables(comp.fmu_path)
+        variables = read_variables(comp.fmu_path)
         if var not in variables:
             raise InputError(f"component {inst} has no variable '{var}'"
                              f"{did_you_mean(var, variables)}", field=key)
@@ -176,9 +159,7 @@ def closed_loop_parameters(fmus: dict[str, Path], system: str = "default") -> di
     for inst in COMPONENTS:
         if inst not in named:
             continue
-        md = read_model_description(str(named[inst]), validate=False)
-        units = {u.name: u.baseUnit for u in md.unitDefinitions}
-        for v in md.modelVariables:
+        for v in read_variables(named[inst]).values():
             if v.causality != "parameter" or v.start is None or \
                     v.type not in ("Real", "Integer", "Boolean"):
                 continue
@@ -188,9 +169,8 @@ def closed_loop_parameters(fmus: dict[str, Path], system: str = "default") -> di
                 value = int(v.start)
             else:
                 value = float(v.start)
-                base = units.get(v.unit) if v.unit else None
-                if base is not None:
-                    value = base.factor * value + base.offset   # to SI, as add_parameters expects
+                if v.unit_definition is not None:   # to SI, as add_parameters expects
+                    value = v.unit_definition.to_si(value)
             out[f"{inst}.{v.name}"] = value
     return out
 
