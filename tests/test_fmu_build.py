@@ -152,9 +152,9 @@ def test_rebuild_is_byte_identical(fmus, tmp_path):
 
 def test_guid_follows_the_spec():
     v = load_vehicle()
-    g1, _ = fmu_files(model_spec("Plant", v), FMUS_DIR / MODELS["Plant"])
-    g2, _ = fmu_files(model_spec("Plant", v), FMUS_DIR / MODELS["Plant"])
-    g3, _ = fmu_files(model_spec("Plant", v.with_values(m_b=0.6)), FMUS_DIR / MODELS["Plant"])
+    g1, _ = fmu_files(model_spec("Plant", v), MODELS["Plant"].source_dir)
+    g2, _ = fmu_files(model_spec("Plant", v), MODELS["Plant"].source_dir)
+    g3, _ = fmu_files(model_spec("Plant", v.with_values(m_b=0.6)), MODELS["Plant"].source_dir)
     assert g1 == g2 != g3
 
 

@@ -64,3 +64,63 @@ def test_fmi_unit_names_and_base_units():
     # V = kg m^2 s^-3 A^-1
     assert base_unit_dimensions((1, 2, -3, -1, 0, 0, 0)) == {
         "[mass]": 1, "[length]": 2, "[time]": -3, "[current]": -1}
+
+
+def test_scheme_registry_is_the_one_list():
+    """The scenario parser, the CLI choices and the requirement schema name the schemes of
+    the registry, and every spelling resolves to its scheme."""
+    import json
+
+    from verifier.master.schemes import SCHEMES, scheme_named
+    from verifier.scenario import SCHEMES as SCENARIO_SCHEMES
+
+    assert SCENARIO_SCHEMES == tuple(SCHEMES)
+    schema = json.loads((Path(__file__).parents[1] / "verifier/requirements/schema.json")
+                        .read_text())
+    assert _find_enum(schema, "scheme") == list(SCHEMES)
+    for s in SCHEMES.values():
+        for spelling in (s.name, s.name.upper(), *s.aliases):
+            assert scheme_named(spelling) is s
+
+
+def _find_enum(node, key):
+    if isinstance(node, dict):
+        if key in node and isinstance(node[key], dict) and "enum" in node[key]:
+            return node[key]["enum"]
+        for v in node.values():
+            found = _find_enum(v, key)
+            if found is not None:
+                return found
+    if isinstance(node, list):
+        for v in node:
+            found = _find_enum(v, key)
+            if found is not None:
+                return found
+    return None
+
+
+def test_scheme_orders_on_a_loop_with_one_stateful_component():
+    """a (stateful) -> b -> c -> a: Gauss-Seidel cuts the connection into the stateful a and
+    steps a, b, c; Jacobi keeps the given order and routes everything at the start."""
+    from verifier.master.schemes import GAUSS_SEIDEL, JACOBI
+
+    edges = [("a", "b"), ("b", "c"), ("c", "a")]
+    order, cut = GAUSS_SEIDEL.order(["c", "b", "a"], edges, ["a"])
+    assert order == ["a", "b", "c"] and cut == {("c", "a")}
+    assert JACOBI.order(["c", "b", "a"], edges, ["a"]) == (["c", "b", "a"], None)
+    assert JACOBI.at_start(later=False, cut_edge=False)
+    assert not GAUSS_SEIDEL.at_start(later=False, cut_edge=False)
+    from verifier.errors import InputError
+    with pytest.raises(InputError, match="Gauss-Seidel scheme only"):
+        JACOBI.order(["a", "b"], [], [], explicit="b,a")
+
+
+def test_fmu_models_registry_feeds_builder_and_closed_loop():
+    from verifier.fmubuild.models import FMUS_DIR, MODELS
+    from verifier.system.closed_loop import COMPONENTS
+
+    on_disk = {p.parent.name for p in FMUS_DIR.glob("*/spec.py")}
+    assert {m.folder for m in MODELS.values()} == on_disk
+    assert all((m.source_dir / "model.c").is_file() for m in MODELS.values())
+    assert set(COMPONENTS.values()) == {m.name for m in MODELS.values() if m.replaces is None}
+    assert {m.instance for m in MODELS.values()} == set(COMPONENTS)

@@ -38,11 +38,12 @@ from typing import Any
 import numpy as np
 
 from .errors import InputError
+from .master.schemes import DEFAULT_SCHEME, SCHEMES as _SCHEMES, scheme_named
 from .names import did_you_mean
 from .units import UnitParseError, parse_quantity, ureg
 from .yamlfile import Node, load_yaml_text, read_text_file
 
-SCHEMES = ("gauss-seidel", "jacobi")
+SCHEMES = tuple(_SCHEMES)
 DEFAULT_STEP = 1e-3
 MAX_START = 1e9   #: s; the largest scenario.start (about 31.7 years)
 MAX_STOP = 1e10   #: s; the latest stop time (the log's uint64 nanoseconds end at 1.8e10 s)
@@ -131,7 +132,7 @@ class Scenario:
 
     duration: float = 10.0
     step: float = DEFAULT_STEP
-    scheme: str = "gauss-seidel"
+    scheme: str = DEFAULT_SCHEME
     seed: int = 1
     initial_state: dict[str, float] = field(default_factory=dict)
     setpoint: Setpoint = field(default_factory=Setpoint)
@@ -308,7 +309,7 @@ def parse_scenario(node: Node, path: str = "scenario") -> Scenario:
         raise node.error(sub("duration"), f"duration {duration:g} s is not a whole number of "
                          f"steps of {step:g} s")
 
-    scheme = value.get("scheme", "gauss-seidel")
+    scheme = value.get("scheme", DEFAULT_SCHEME)
     scheme = normalise_scheme(scheme, lambda msg: node.error(sub("scheme"), msg))
 
     seed = value.get("seed", 1)
@@ -362,14 +363,9 @@ def parse_scenario(node: Node, path: str = "scenario") -> Scenario:
 
 
 def normalise_scheme(scheme, error=None) -> str:
-    """``"gauss-seidel"`` or ``"jacobi"`` from user spellings (``gs``, ``Gauss_Seidel``...)."""
-    text = str(scheme).strip().lower().replace("_", "-").replace(" ", "-")
-    text = {"gs": "gauss-seidel", "gaussseidel": "gauss-seidel", "j": "jacobi"}.get(text, text)
-    if text not in SCHEMES:
-        msg = f"unknown scheme '{scheme}' (one of {', '.join(SCHEMES)})" \
-              f"{did_you_mean(str(scheme), SCHEMES)}"
-        raise error(msg) if error else InputError(msg, field="scheme")
-    return text
+    """The name of a scheme of :mod:`verifier.master.schemes` from user spellings (``gs``,
+    ``Gauss_Seidel``...)."""
+    return scheme_named(scheme, error).name
 
 
 def load_scenario_file(path: str | Path) -> Scenario:

@@ -20,16 +20,12 @@ from .compiler import (compile_for_platform, find_compiler, host_platform, resol
                        zig_compiler)
 from .header import header_text
 from .model_description import model_description_xml
+from .models import FMUS_DIR, MODELS
 from .package import write_fmu
 from .spec import ModelSpec
 
-FMUS_DIR = Path(__file__).resolve().parents[2] / "fmus"
 GLUE_FILES = ("fmu_glue.c", "fmu_glue.h")
 FMI_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
-
-#: FMU name (model identifier) -> folder under fmus/
-MODELS = {"Plant": "plant", "Sensors": "sensors", "Controller": "controller",
-          "Scenario": "scenario", "PlantHiFi": "plant_hifi"}
 
 
 class CompilerWarning(UserWarning):
@@ -62,7 +58,7 @@ def model_spec(name: str, vehicle: Vehicle, design=None) -> ModelSpec:
     """The :class:`ModelSpec` of FMU ``name`` (a key of :data:`MODELS`)."""
     if name not in MODELS:
         raise InputError(f"unknown FMU {name!r}; expected one of {', '.join(MODELS)}")
-    module = importlib.import_module(f"fmus.{MODELS[name]}.spec")
+    module = importlib.import_module(f"fmus.{MODELS[name].folder}.spec")
     spec = module.spec(vehicle, design)
     spec.check()
     return spec
@@ -150,5 +146,5 @@ def build_fmus(vehicle: Vehicle | str | os.PathLike | None = None, design=None,
             zig_compiler(folder)
     d = resolve_design(v, design) if "Controller" in names else design
     out = Path(out_dir)
-    return {name: build_fmu(model_spec(name, v, d), FMUS_DIR / MODELS[name], out, argv, folders)
+    return {name: build_fmu(model_spec(name, v, d), MODELS[name].source_dir, out, argv, folders)
             for name in names}

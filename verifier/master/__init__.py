@@ -11,9 +11,19 @@ controller re-derived at another period, the ``plant.fallen`` stop - is in
 :mod:`verifier.system.closed_loop`.
 """
 
-from ..log.data import Event, Signal
-from .export import export_scenario_ssp, export_ssp
-from .run import RunResult, default_ssp, model_parameters, simulate
+from importlib import import_module
 
-__all__ = ["simulate", "RunResult", "Signal", "Event", "export_ssp", "export_scenario_ssp", "default_ssp",
-           "model_parameters"]
+#: public name -> module; imported on first use, so that the parts of the master that
+#: import nothing else (the schemes, the status enums, the order rules) can be imported by
+#: the scenario parser without importing the run, which needs the scenario
+_LAZY = {"simulate": ".run", "RunResult": ".run", "default_ssp": ".run",
+         "model_parameters": ".run", "export_ssp": ".export",
+         "export_scenario_ssp": ".export", "Signal": "..log.data", "Event": "..log.data"}
+
+__all__ = list(_LAZY)
+
+
+def __getattr__(name):
+    if name in _LAZY:
+        return getattr(import_module(_LAZY[name], __name__), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

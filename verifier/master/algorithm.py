@@ -50,7 +50,8 @@ def _kernel_choice(kernel: str | None) -> str:
 
 
 def make_plan(order, insts, connections, scheme, cut):
-    """CompPlans in ``order`` with buffers and routes."""
+    """CompPlans in ``order`` with buffers and routes (``scheme``: the
+    :class:`verifier.master.schemes.Scheme`, which says which routes start the step)."""
     connected_inputs: dict[str, set[str]] = {n: set() for n in insts}
     for c, sv, dv, f, o in connections:
         connected_inputs[c.end_element].add(dv.name)
@@ -70,8 +71,8 @@ def make_plan(order, insts, connections, scheme, cut):
         # a source later in the order has not stepped when its destination does: its value
         # is the one at t_k, the same at the start of the step (and logged as such)
         later = position[c.start_element] >= position[c.end_element]
-        at_start = scheme == "jacobi" or later or (cut is not None and
-                                                   (c.start_element, c.end_element) in cut)
+        at_start = scheme.at_start(later, cut is not None and
+                                   (c.start_element, c.end_element) in cut)
         if f == 1.0 and o == 0.0:
             route = (db.inp, db.index_in(dv.name), sb.out, sb.index_out(sv.name))
             (dst.start_routes if at_start else dst.before_routes).append(route)

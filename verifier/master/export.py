@@ -110,20 +110,17 @@ def bake_start_values(fmus: dict[str, Path], values: dict[str, Any],
     start value of the given FMU. Unchanged FMUs are returned as they are."""
     from dataclasses import replace
 
-    from fmpy import read_model_description
-
-    from ..fmubuild.builder import FMUS_DIR, MODELS, build_fmu, model_spec
+    from ..system.variables import read_variables
+    from ..fmubuild.builder import MODELS, build_fmu, model_spec
     from ..fmubuild.builder import resolve_design, resolve_vehicle
     from ..errors import ToolError
 
     vehicle = resolve_vehicle(None)
     design = None
     out: dict[str, Path] = {}
-    instance = {model: inst for inst, model in closed_loop.COMPONENTS.items()}
     for model, path in fmus.items():
-        inst = instance[model]
-        md = read_model_description(str(path), validate=False)
-        current = {v.name: _parse_start(v, v.start) for v in md.modelVariables
+        inst = MODELS[model].instance
+        current = {v.name: _parse_start(v, v.start) for v in read_variables(path).values()
                    if v.causality == "parameter" and v.start is not None}
         wanted = dict(current)
         for key, value in values.items():
@@ -150,5 +147,5 @@ def bake_start_values(fmus: dict[str, Path], values: dict[str, Any],
         spec = replace(spec, variables=tuple(variables))
         spec.check()
         out_dir.mkdir(parents=True, exist_ok=True)
-        out[model] = build_fmu(spec, FMUS_DIR / MODELS[model], out_dir)
+        out[model] = build_fmu(spec, MODELS[model].source_dir, out_dir)
     return out

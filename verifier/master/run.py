@@ -16,7 +16,7 @@ from typing import Any
 
 from ..errors import InputError
 from ..log.writer import LogWriter
-from ..scenario import MAX_STEPS, Scenario, load_scenario_file, normalise_scheme
+from ..scenario import MAX_STEPS, Scenario, load_scenario_file
 from ..system.closed_loop import default_ssp, model_parameters, run_model_values
 from ..system.closed_loop import stop_outputs as closed_loop_stop_outputs
 from ..system.ssp_read import read_ssp
@@ -24,9 +24,10 @@ from ..tempdirs import run_dir
 from .algorithm import _kernel_choice, _Run, init_graph, make_plan, stop_flag
 from .checks import check_capabilities, check_connections, collect_parameters
 from .fmu import FMUInstance
-from .graph import check_order, gauss_seidel_order, initialization_order
+from .graph import initialization_order
 from .observers import LogObserver, Recorder
 from .result import RunResult
+from .schemes import scheme_named
 from .status import RunStatus
 
 __all__ = ["simulate", "RunResult", "default_ssp", "model_parameters", "MAX_RECORD_BYTES"]
@@ -121,7 +122,7 @@ def simulate(scenario: Scenario | str | Path | None = None, *, ssp: str | Path |
         if abs(n * h - dur) > 1e-9 * max(1.0, dur):
             raise InputError(f"duration {dur:g} s is not a whole number of steps of {h:g} s",
                              field="duration")
-        chosen = normalise_scheme(scheme if scheme is not None else scenario.scheme)
+        chosen = scheme_named(scheme if scheme is not None else scenario.scheme)
 
         for name, comp in system.components.items():
             insts[name] = FMUInstance(name, comp.fmu_path, where=comp.where,
@@ -134,18 +135,8 @@ def simulate(scenario: Scenario | str | Path | None = None, *, ssp: str | Path |
 
         names = list(system.components)
         edges = [(c.start_element, c.end_element) for c, *_ in connections]
-        if order is not None:
-            if chosen != "gauss-seidel":
-                raise InputError("an explicit order applies to the Gauss-Seidel scheme only",
-                                 field="order")
-            comp_order = check_order(order.split(",") if isinstance(order, str) else order,
-                                     names)
-            cut: set | None = None
-        elif chosen == "gauss-seidel":
-            comp_order, cut = gauss_seidel_order(names, edges,
-                                                 [c for c in names if insts[c].stateful])
-        else:
-            comp_order, cut = names, None
+        comp_order, cut = chosen.order(names, edges, [c for c in names if insts[c].stateful],
+                                       order)
         plans = make_plan(comp_order, insts, connections, chosen, cut)
         init_nodes, init_deps = init_graph(plans, insts, connections)
         init_order = initialization_order(init_nodes, init_deps)
@@ -172,7 +163,7 @@ def simulate(scenario: Scenario | str | Path | None = None, *, ssp: str | Path |
         attached = ([recorder] if recorder else []) + list(observers or ())
         if log is not None:
             attached.insert(0, LogObserver(LogWriter(log)))
-        run = _Run(scenario, system, ssp_path, insts, plans, comp_order, cut, chosen, h,
+        run = _Run(scenario, system, ssp_path, insts, plans, comp_order, cut, chosen.name, h,
                    scenario.start, n, values, init_order, connections, attached, stop,
                    profile, kernel=kernel, log_path=Path(log) if log is not None else None,
                    recorder=recorder)

@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import InputError, ToolError
+from ..fmubuild.models import MODELS
 from ..names import did_you_mean
 from .model import Component, Connection, Connector, Parameter, SystemStructure, Unit
 from .ssp_write import write_ssp
@@ -27,10 +28,11 @@ SYSTEM_NAME = "BalancingRobot"
 #: system name -> (SSP system name, FMU model of the ``plant`` component). ``hifi`` runs the
 #: same loop on the high-fidelity validation plant PlantHiFi (docs/hifi_plant.md).
 SYSTEMS = {"default": (SYSTEM_NAME, "Plant"), "hifi": ("BalancingRobotHiFi", "PlantHiFi")}
-#: instance name -> FMU model name (file stem)
-COMPONENTS = {"scenario": "Scenario", "plant": "Plant", "sensors": "Sensors",
-              "controller": "Controller"}
-_PLANT_MODELS = {model.lower(): model for _, model in SYSTEMS.values()}
+_DEFAULT_MODELS = {m.instance: m.name for m in MODELS.values() if m.replaces is None}
+#: instance name -> FMU model name (file stem) of the default loop, in the SSD's order
+COMPONENTS = {inst: _DEFAULT_MODELS[inst] for inst in ("scenario", "plant", "sensors",
+                                                       "controller")}
+_PLANT_MODELS = {m.name.lower(): m.name for m in MODELS.values() if m.instance == "plant"}
 
 _PLANT_TO_SENSORS = ("motor_angle", "motor_speed", "imu_omega", "imu_ax", "imu_az")
 _SENSORS_TO_CONTROLLER = ("encoder_counts", "gyro_raw", "accel_x_raw", "accel_z_raw")
