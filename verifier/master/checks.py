@@ -10,7 +10,7 @@ from typing import Any
 
 from ..errors import InputError, ToolError
 from ..names import did_you_mean
-from ..scenario import Scenario, scenario_parameters
+from ..scenario import Scenario, override_value, scenario_parameters
 from ..system.model import SystemStructure
 from ..units import base_unit_dimensions
 from .fmu import FMUInstance, settable_before_initialization
@@ -181,25 +181,31 @@ def collect_parameters(system, insts, scenario: Scenario, overrides, model_value
     parameters for another vehicle or design) < scenario fields (setpoint, push, initial
     state, seed; only when a scenario was given, else the SSP's values stand) <
     scenario.parameters < overrides."""
-    from ..scenario import override_value
-
     values: dict[str, dict[str, Any]] = {name: {} for name in insts}
+    sources = (_ssv_values(system, insts), _model_values(system, insts, model_values),
+               _scenario_field_values(system, insts, scenario, implicit),
+               ((key, value, scenario.parameter_dims.get(key),
+                 lambda m, key=key: scenario.parameter_error(key, m))
+                for key, value in scenario.parameters.items()),
+               _override_values(overrides))
+    for source in sources:   # in precedence order: a later value replaces an earlier one
+        for key, value, dims, error in source:
+            comp, _, var = key.partition(".")
+            if comp not in insts:
+                raise error(f"unknown component '{comp}'{did_you_mean(comp, insts)} "
+                            f"(components: {', '.join(insts)})")
+            inst = insts[comp]
+            v = inst.variables.get(var)
+            if v is None:
+                raise error(f"component {comp} has no variable '{var}'"
+                            f"{did_you_mean(var, inst.variables)}")
+            values[comp][var] = check_representable(
+                key, v, _coerce(key, v, value, dims, inst, system, error), error)
+    return values
 
-    def apply(key, value, dims, error, strict=True):
-        comp, _, var = key.partition(".")
-        if comp not in insts:
-            if not strict:
-                return
-            raise error(f"unknown component '{comp}'{did_you_mean(comp, insts)} "
-                        f"(components: {', '.join(insts)})")
-        inst = insts[comp]
-        v = inst.variables.get(var)
-        if v is None:
-            raise error(f"component {comp} has no variable '{var}'"
-                        f"{did_you_mean(var, inst.variables)}")
-        values[comp][var] = check_representable(
-            key, v, _coerce(key, v, value, dims, inst, system, error), error)
 
+def _ssv_values(system, insts):
+    """(key, SI value, dimension, error) of the SSP's parameter values."""
     for comp in system.components.values():
         for p in comp.parameters.values():
             def err(msg, p=p):
@@ -221,24 +227,31 @@ def collect_parameters(system, insts, scenario: Scenario, overrides, model_value
                 # already in the variable's unit
                 value = _to_si(insts[comp.name], system, v.unit, value)
                 dims = _dims_of(insts[comp.name], system, v.unit)
-            apply(f"{comp.name}.{p.name}", value, dims, err)
+            yield f"{comp.name}.{p.name}", value, dims, err
 
-    if model_values:
-        for key, value in model_values.items():
-            comp, _, var = key.partition(".")
-            v = insts[comp].variables.get(var)
-            if v is None:
-                continue
-            dims = _dims_of(insts[comp], system, v.unit) if v.type == "Real" else None
-            value = _to_si(insts[comp], system, v.unit, value) if v.type == "Real" else value
-            apply(key, value, dims, lambda m: InputError(m, field="vehicle/design"))
 
+def _model_values(system, insts, model_values):
+    """(key, SI value, dimension, error) of values in the FMU variables' units."""
+    for key, value in (model_values or {}).items():
+        comp, _, var = key.partition(".")
+        v = insts[comp].variables.get(var)
+        if v is None:
+            continue
+        dims = _dims_of(insts[comp], system, v.unit) if v.type == "Real" else None
+        value = _to_si(insts[comp], system, v.unit, value) if v.type == "Real" else value
+        yield key, value, dims, lambda m: InputError(m, field="vehicle/design")
+
+
+def _scenario_field_values(system, insts, scenario: Scenario, implicit: bool):
+    """(key, SI value, dimension, error) of the scenario's setpoint, push, initial state and
+    seed (``implicit``: a scenario was given; each field must have a target)."""
+    if not implicit:
+        return
     derived = scenario_parameters(Scenario(setpoint=scenario.setpoint, push=scenario.push,
                                            initial_state=scenario.initial_state,
-                                           seed=scenario.seed)) if implicit else {}
-    if implicit:
-        from .scenario_fields import check_consumed
-        check_consumed(scenario, derived, insts)
+                                           seed=scenario.seed))
+    from .scenario_fields import check_consumed
+    check_consumed(scenario, derived, insts)
     for key, value in derived.items():
         comp, _, var = key.partition(".")
         if comp not in insts:
@@ -248,11 +261,12 @@ def collect_parameters(system, insts, scenario: Scenario, overrides, model_value
             raise ToolError(f"{insts[comp].path.name} has no parameter '{var}' needed for the "
                             "scenario (FMUs and tool out of step: rebuild with verify build)")
         dims = _dims_of(insts[comp], system, v.unit) if v.type == "Real" else None
-        apply(key, value, dims, lambda m: ToolError(m))
+        yield key, value, dims, lambda m: ToolError(m)
 
-    for key, value in scenario.parameters.items():
-        apply(key, value, scenario.parameter_dims.get(key),
-              lambda m, key=key: scenario.parameter_error(key, m))
+
+def _override_values(overrides):
+    """(key, SI value, dimension, error) of the caller's overrides (numbers, booleans or
+    quantity text)."""
     for key, raw in (overrides or {}).items():
         def err(msg, key=key):
             return InputError(msg, field=key)
@@ -262,8 +276,7 @@ def collect_parameters(system, insts, scenario: Scenario, overrides, model_value
             value, dims = override_value(raw)
         except ValueError as exc:
             raise err(str(exc)) from None
-        apply(key, value, dims, err)
-    return values
+        yield key, value, dims, err
 
 
 def _to_si(inst, system, unit, value):

@@ -19,7 +19,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..errors import InputError
+from ..names import did_you_mean
 from .fmu import FMUInstance
+from .status import RunStatus
 
 _CT = {"Real": ctypes.c_double, "Integer": ctypes.c_int, "Boolean": ctypes.c_int}
 _NP = {"Real": np.float64, "Integer": np.int64, "Boolean": np.bool_}
@@ -145,3 +148,91 @@ class CompPlan:
             for chunk, view in pairs:
                 chunk[row] = view
         return capture
+
+
+def make_plan(order, insts, connections, scheme, cut):
+    """CompPlans in ``order`` with buffers and routes (``scheme``: the
+    :class:`verifier.master.schemes.Scheme`, which says which routes start the step)."""
+    connected_inputs: dict[str, set[str]] = {n: set() for n in insts}
+    for c, sv, dv, f, o in connections:
+        connected_inputs[c.end_element].add(dv.name)
+    plans: dict[str, CompPlan] = {}
+    position = {name: i for i, name in enumerate(order)}
+    for name in order:
+        inst = insts[name]
+        bufs = {}
+        for t in TYPES:
+            outs = [v for v in inst.outputs() if v.type == t]
+            ins = [v for v in inst.inputs() if v.type == t and v.name in connected_inputs[name]]
+            bufs[t] = TypedBuffer(t, outs, ins)
+        plans[name] = CompPlan(name, inst, bufs)
+    for c, sv, dv, f, o in connections:
+        src, dst = plans[c.start_element], plans[c.end_element]
+        sb, db = src.buffers[sv.type], dst.buffers[dv.type]
+        # a source later in the order has not stepped when its destination does: its value
+        # is the one at t_k, the same at the start of the step (and logged as such)
+        later = position[c.start_element] >= position[c.end_element]
+        at_start = scheme.at_start(later, cut is not None and
+                                   (c.start_element, c.end_element) in cut)
+        if f == 1.0 and o == 0.0:
+            route = (db.inp, db.index_in(dv.name), sb.out, sb.index_out(sv.name))
+            (dst.start_routes if at_start else dst.before_routes).append(route)
+        else:
+            route = (db.inp, db.index_in(dv.name), sb.out, sb.index_out(sv.name), f, o)
+            (dst.start_routes_tf if at_start else dst.before_routes_tf).append(route)
+    return [plans[n] for n in order]
+
+
+def init_graph(plans, insts, connections):
+    """Variables and dependencies resolved in initialization mode."""
+    nodes: list[str] = []
+    deps: dict[str, set[str]] = {}
+    connected = {}
+    for c, sv, dv, f, o in connections:
+        connected[c.end] = c.start
+    for p in plans:
+        inst = insts[p.name]
+        init_deps = inst.initial_dependencies()
+        my_inputs = [v.name for t in TYPES for v in p.buffers[t].inputs]
+        for t in TYPES:
+            for v in p.buffers[t].outputs:
+                key = f"{p.name}.{v.name}"
+                nodes.append(key)
+                d = init_deps.get(v.name, [])
+                d = my_inputs if d is None else [x for x in d if x in my_inputs]
+                deps[key] = {f"{p.name}.{x}" for x in d}
+        for name in my_inputs:
+            key = f"{p.name}.{name}"
+            nodes.append(key)
+            deps[key] = {connected[key]}
+    return nodes, deps
+
+
+def stop_flag(plans, stop_outputs: dict[str, tuple[str, str]]):
+    """(buffer, index, component, variable, status, reason) of the declared stop output, a
+    Boolean output ``component.variable`` (``stop_outputs``: name -> (status, reason)), or
+    None when none is declared."""
+    if not stop_outputs:
+        return None
+    if len(stop_outputs) > 1:
+        raise InputError(f"one stop output at most, got {', '.join(stop_outputs)}",
+                         field="stop_when")
+    (key, (status, reason)), = stop_outputs.items()
+    if status not in _CLEAN_STOPS:
+        raise InputError(f"stop output {key}: status {status!r} is not a clean end "
+                         f"({', '.join(_CLEAN_STOPS)})", field="stop_when")
+    comp, _, var = key.partition(".")
+    by_name = {p.name: p for p in plans}
+    if comp not in by_name:
+        raise InputError(f"stop output {key}: unknown component '{comp}'"
+                         f"{did_you_mean(comp, by_name)}", field="stop_when")
+    b = by_name[comp].boolean
+    names = [v.name for v in b.outputs]
+    if var not in names:
+        raise InputError(f"stop output {key}: {comp} has no Boolean output '{var}'"
+                         f"{did_you_mean(var, names)}", field="stop_when")
+    return b.out, names.index(var), comp, var, RunStatus(status), reason
+
+
+#: run statuses a stop output may end a run with
+_CLEAN_STOPS = tuple(s.value for s in RunStatus if s.clean and s != RunStatus.OK)

@@ -21,11 +21,12 @@ from ..system.closed_loop import default_ssp, model_parameters, run_model_values
 from ..system.closed_loop import stop_outputs as closed_loop_stop_outputs
 from ..system.ssp_read import read_ssp
 from ..tempdirs import run_dir
-from .algorithm import _kernel_choice, _Run, init_graph, make_plan, stop_flag
+from .algorithm import _kernel_choice, _Run
 from .checks import check_capabilities, check_connections, collect_parameters
 from .fmu import FMUInstance
 from .graph import initialization_order
 from .observers import LogObserver, Recorder
+from .plan import init_graph, make_plan, stop_flag
 from .result import RunResult
 from .schemes import scheme_named
 from .status import RunStatus
@@ -99,76 +100,11 @@ def simulate(scenario: Scenario | str | Path | None = None, *, ssp: str | Path |
     tmp = run_dir(work_dir)
     insts: dict[str, FMUInstance] = {}
     try:
-        system = read_ssp(ssp_path, tmp / "ssp")
-        if not system.components:
-            raise InputError("the system has no components", file=str(ssp_path))
-        if duration is None and not scenario_given and system.stop_time is not None:
-            duration = system.stop_time - (system.start_time or 0.0)
-        h = float(step) if step is not None else scenario.step
-        dur = float(duration) if duration is not None else scenario.duration
-        if not h > 0:
-            raise InputError(f"the communication step must be positive, got {h:g} s",
-                             field="step")
-        if not dur > 0:
-            raise InputError(f"the stop time must be after the start time (duration "
-                             f"{dur:g} s)", field="duration")
-        if not (math.isfinite(h) and math.isfinite(dur)):
-            raise InputError(f"step and duration must be finite (step {h:g} s, duration "
-                             f"{dur:g} s)", field="duration")
-        if dur / h > MAX_STEPS:
-            raise InputError(f"duration {dur:g} s with step {h:g} s is {dur / h:.3g} steps, "
-                             f"more than the {MAX_STEPS:.0e} a run may have", field="duration")
-        n = round(dur / h)
-        if abs(n * h - dur) > 1e-9 * max(1.0, dur):
-            raise InputError(f"duration {dur:g} s is not a whole number of steps of {h:g} s",
-                             field="duration")
-        chosen = scheme_named(scheme if scheme is not None else scenario.scheme)
-
-        for name, comp in system.components.items():
-            insts[name] = FMUInstance(name, comp.fmu_path, where=comp.where,
-                                      unzip_dir=tmp / "fmu")
-        check_capabilities(insts)
-        connections = check_connections(system, insts)
-        model_values = run_model_values(insts, scenario, parameters, vehicle, design)
-        values = collect_parameters(system, insts, scenario, parameters, model_values,
-                                     implicit=scenario_given)
-
-        names = list(system.components)
-        edges = [(c.start_element, c.end_element) for c, *_ in connections]
-        comp_order, cut = chosen.order(names, edges, [c for c in names if insts[c].stateful],
-                                       order)
-        plans = make_plan(comp_order, insts, connections, chosen, cut)
-        init_nodes, init_deps = init_graph(plans, insts, connections)
-        init_order = initialization_order(init_nodes, init_deps)
-        if stop_when is None:
-            stop_when = closed_loop_stop_outputs(insts) if stop_on_fallen else {}
-        elif not isinstance(stop_when, dict):
-            stop_when = {name: (RunStatus.STOPPED, "") for name in ([stop_when] if isinstance(
-                stop_when, str) else stop_when)}
-        stop = stop_flag(plans, stop_when)
-        if record:
-            need = (n + 1) * sum(p.row_bytes() for p in plans)
-            if need > MAX_RECORD_BYTES:
-                raise InputError(
-                    f"keeping all {n + 1} communication points in memory would need "
-                    f"{need / 2 ** 30:.1f} GiB; run with record=False and a log (the log "
-                    "streams to disk), or a shorter run or longer step", field="duration")
-        for inst in insts.values():
-            inst.load()
-        kernel = _kernel_choice(kernel)
-        if kernel == "c":
-            from .kernel import load
-            load()   # built (once per machine) before the log is opened
-        recorder = Recorder() if record else None
-        attached = ([recorder] if recorder else []) + list(observers or ())
-        if log is not None:
-            attached.insert(0, LogObserver(LogWriter(log)))
-        run = _Run(scenario, system, ssp_path, insts, plans, comp_order, cut, chosen.name, h,
-                   scenario.start, n, values, init_order, connections, attached, stop,
-                   profile, kernel=kernel, log_path=Path(log) if log is not None else None,
-                   recorder=recorder)
-        run.explicit = [*scenario.parameters, *(k for k in (parameters or {})
-                                                if k not in scenario.parameters)]
+        run = _prepare(scenario, scenario_given, ssp_path, tmp, insts, log=log, scheme=scheme,
+                       order=order, parameters=parameters, step=step, duration=duration,
+                       vehicle=vehicle, design=design, record=record, profile=profile,
+                       stop_on_fallen=stop_on_fallen, kernel=kernel, observers=observers,
+                       stop_when=stop_when)
         result = run.execute()
         result.wall_time = time.perf_counter() - t_wall
         return result
@@ -176,6 +112,120 @@ def simulate(scenario: Scenario | str | Path | None = None, *, ssp: str | Path |
         for inst in insts.values():
             inst.free()
         shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _prepare(scenario, scenario_given, ssp_path, tmp, insts, *, log, scheme, order,
+             parameters, step, duration, vehicle, design, record, profile, stop_on_fallen,
+             kernel, observers, stop_when) -> _Run:
+    """Everything before the first FMU call of :func:`simulate`: read and check the system,
+    the values and the plan, load the FMUs (into ``insts``, freed by the caller) and attach
+    the observers."""
+    system = read_ssp(ssp_path, tmp / "ssp")
+    if not system.components:
+        raise InputError("the system has no components", file=str(ssp_path))
+    if duration is None and not scenario_given and system.stop_time is not None:
+        duration = system.stop_time - (system.start_time or 0.0)
+    h, n = _time_grid(float(step) if step is not None else scenario.step,
+                      float(duration) if duration is not None else scenario.duration)
+    chosen = scheme_named(scheme if scheme is not None else scenario.scheme)
+
+    insts.update(_instances(system, tmp / "fmu"))
+    connections = check_connections(system, insts)
+    model_values = run_model_values(insts, scenario, parameters, vehicle, design)
+    values = collect_parameters(system, insts, scenario, parameters, model_values,
+                                 implicit=scenario_given)
+
+    comp_order, cut, plans, init_order = _plan(system, insts, connections, chosen, order)
+    stop = stop_flag(plans, _stop_outputs(stop_when, stop_on_fallen, insts))
+    if record:
+        _check_record_size(n, plans)
+    for inst in insts.values():
+        inst.load()
+    kernel = _ready_kernel(kernel)
+    recorder = Recorder() if record else None
+    attached = _observers(recorder, log, observers)
+    run = _Run(scenario, system, ssp_path, insts, plans, comp_order, cut, chosen.name, h,
+               scenario.start, n, values, init_order, connections, attached, stop,
+               profile, kernel=kernel, log_path=Path(log) if log is not None else None,
+               recorder=recorder)
+    run.explicit = [*scenario.parameters, *(k for k in (parameters or {})
+                                            if k not in scenario.parameters)]
+    return run
+
+
+def _instances(system, unzip_dir: Path) -> dict[str, FMUInstance]:
+    """The FMU of each component, its model description read and checked (not loaded)."""
+    insts = {name: FMUInstance(name, comp.fmu_path, where=comp.where, unzip_dir=unzip_dir)
+             for name, comp in system.components.items()}
+    check_capabilities(insts)
+    return insts
+
+
+def _ready_kernel(kernel: str | None) -> str:
+    kernel = _kernel_choice(kernel)
+    if kernel == "c":
+        from .kernel import load
+        load()   # built (once per machine) before the log is opened
+    return kernel
+
+
+def _observers(recorder, log, observers) -> list:
+    """The run's observers: the log writer first, then the recorder, then the caller's."""
+    attached = ([recorder] if recorder else []) + list(observers or ())
+    if log is not None:
+        attached.insert(0, LogObserver(LogWriter(log)))
+    return attached
+
+
+def _time_grid(h: float, dur: float) -> tuple[float, int]:
+    """(step, number of steps) of a run of ``dur`` seconds at step ``h``, checked."""
+    if not h > 0:
+        raise InputError(f"the communication step must be positive, got {h:g} s",
+                         field="step")
+    if not dur > 0:
+        raise InputError(f"the stop time must be after the start time (duration "
+                         f"{dur:g} s)", field="duration")
+    if not (math.isfinite(h) and math.isfinite(dur)):
+        raise InputError(f"step and duration must be finite (step {h:g} s, duration "
+                         f"{dur:g} s)", field="duration")
+    if dur / h > MAX_STEPS:
+        raise InputError(f"duration {dur:g} s with step {h:g} s is {dur / h:.3g} steps, "
+                         f"more than the {MAX_STEPS:.0e} a run may have", field="duration")
+    n = round(dur / h)
+    if abs(n * h - dur) > 1e-9 * max(1.0, dur):
+        raise InputError(f"duration {dur:g} s is not a whole number of steps of {h:g} s",
+                         field="duration")
+    return h, n
+
+
+def _plan(system, insts, connections, scheme, order):
+    """(order, cut, plans, initialization order) of the run under ``scheme``."""
+    names = list(system.components)
+    edges = [(c.start_element, c.end_element) for c, *_ in connections]
+    comp_order, cut = scheme.order(names, edges, [c for c in names if insts[c].stateful],
+                                   order)
+    plans = make_plan(comp_order, insts, connections, scheme, cut)
+    init_nodes, init_deps = init_graph(plans, insts, connections)
+    return comp_order, cut, plans, initialization_order(init_nodes, init_deps)
+
+
+def _stop_outputs(stop_when, stop_on_fallen: bool, insts) -> dict:
+    """``simulate``'s ``stop_when`` as ``{component.variable: (status, reason)}``."""
+    if stop_when is None:
+        return closed_loop_stop_outputs(insts) if stop_on_fallen else {}
+    if isinstance(stop_when, dict):
+        return stop_when
+    return {name: (RunStatus.STOPPED, "") for name in ([stop_when] if isinstance(
+        stop_when, str) else stop_when)}
+
+
+def _check_record_size(n: int, plans) -> None:
+    need = (n + 1) * sum(p.row_bytes() for p in plans)
+    if need > MAX_RECORD_BYTES:
+        raise InputError(
+            f"keeping all {n + 1} communication points in memory would need "
+            f"{need / 2 ** 30:.1f} GiB; run with record=False and a log (the log "
+            "streams to disk), or a shorter run or longer step", field="duration")
 
 
 def _resolve_scenario(scenario) -> Scenario:

@@ -15,6 +15,8 @@ from pathlib import Path
 
 from ..errors import InputError, ToolError
 from ..names import did_you_mean
+from ..system.ssp_package import SspPackage
+from ..system.ssp_read import SSD_NAME
 from ..system.variables import BASE_UNITS, read_variables
 from ..units import fmi_unit_to_pint  # noqa: F401  (also imported from here by older callers)
 
@@ -130,14 +132,12 @@ def catalog_from_ssp(path: str | Path) -> SignalCatalog:
     The package is opened with the SSP reader's checks (a regular file, a zip, no entry
     outside the package, bounded sizes), so a device or a hostile package is refused before
     anything is read; every failure is an :class:`InputError` naming the package."""
-    from ..system.ssp_read import SSD_NAME, _Package
-
     path = Path(path)
     if not path.exists():
         raise InputError("no such SSP file", file=str(path))
-    pkg = _Package(path)
+    pkg = SspPackage(path)
     try:
-        if pkg._zip is None:
+        if not pkg.is_zip:
             raise InputError("a system for requirements must be an .ssp zip file, not a "
                              "folder", file=str(path))
         try:
@@ -155,7 +155,7 @@ def catalog_from_ssp(path: str | Path) -> SignalCatalog:
                 raise InputError(f"component '{name}': source '{source}' is not a file in "
                                  "the package", file=f"{path}!/{SSD_NAME}")
             try:
-                with pkg._zip.open(source) as member, zipfile.ZipFile(member) as fmu:
+                with pkg.open(source) as member, zipfile.ZipFile(member) as fmu:
                     md = fmu.read("modelDescription.xml")
             except KeyError:
                 raise InputError(f"component '{name}': {source} has no modelDescription.xml",
