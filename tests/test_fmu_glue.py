@@ -124,7 +124,7 @@ def test_calls_in_the_wrong_state_return_error_with_a_message(fmus):
     assert inst.status_of("fmi2Terminate") == FMI2_ERROR
     # after an error only reset/free/getters: a later step is refused too
     assert inst.status_of("fmi2EnterInitializationMode") == FMI2_ERROR
-    assert "state terminated" in inst.errors()[-1]
+    assert "state error" in inst.errors()[-1]
     inst.slave.reset()
     inst.init(theta0=0.2)
     assert inst.get("theta") == 0.2
@@ -166,13 +166,30 @@ def test_bad_arguments_return_error(fmus):
     inst.slave.freeInstance()
 
 
-def test_invalid_parameter_fails_initialization(fmus):
+def test_invalid_parameter_is_refused_when_set(fmus):
+    """A value outside the variable's declared range is refused by fmi2SetReal itself (the
+    glue checks the bounds of the generated header), naming the variable, value and bound;
+    nothing is set."""
     inst = Instance(fmus["Plant"], "param")
     inst.slave.setupExperiment(startTime=0.0)
-    inst.set(max_step=0.0)
+    vr = (ctypes.c_uint * 2)(inst.vr("theta0"), inst.vr("max_step"))
+    assert inst.status_of("fmi2SetReal", vr, 2, (ctypes.c_double * 2)(0.3, 0.0)) == FMI2_ERROR
+    assert inst.errors()[-1] == ("fmi2SetReal: 'max_step' = 0 is out of range: max_step must "
+                                 "be > 0 (the bound declared in modelDescription.xml); nothing "
+                                 "was set")
+    assert inst.get("theta0") == 0.0 and inst.get("max_step") == 1e-4   # readable in error
+    inst.slave.freeInstance()
+
+
+def test_parameters_that_relate_are_checked_at_initialization(fmus):
+    """What no single bound can say stays in model.c: each value is in range, the table is
+    not."""
+    inst = Instance(fmus["Scenario"], "relation")
+    inst.slave.setupExperiment(startTime=0.0)
+    inst.set(setpoint_kind=4, table_n=2, table_t_1=1.0, table_t_2=0.5)
     inst.slave.enterInitializationMode()
     assert inst.status_of("fmi2ExitInitializationMode") == FMI2_ERROR
-    assert any("max_step must be > 0" in m for m in inst.errors())
+    assert any("table times must not decrease" in m for m in inst.errors())
     inst.slave.freeInstance()
 
 

@@ -130,6 +130,8 @@ def test_discard_enters_step_failed_without_advancing_time(fmu):
     try:
         assert _do_step(inst, 0.0) == FMI2_DISCARD
         assert inst.status_of("fmi2Terminate") == FMI2_OK
+        # terminated (not by an error): the status functions still answer
+        assert _real_status(inst, fmi2LastSuccessfulTime) == (FMI2_OK, pytest.approx(0.0))
         assert _do_step(inst, 0.0) == FMI2_ERROR
         assert "not allowed in state terminated" in inst.errors()[-1]
     finally:
@@ -154,7 +156,11 @@ def test_set_fmu_state_leaves_step_failed(fmu):
         inst.close()
 
 
-def test_error_enters_terminated(fmu):
+def test_error_enters_the_error_state(fmu):
+    """After fmi2Error the instance is terminated (issue: Error -> terminated, the Reference
+    FMUs' shape) in FMI 2.0's error state: getters (for debugging), the FMU-state functions
+    and fmi2Reset remain; no step, no fmi2Terminate, and - unlike after fmi2Terminate - no
+    fmi2GetXXXStatus (FMI 2.0, 4.2.4, the co-simulation table)."""
     inst = Instance(fmu, "e").init(error_at=0.1)
     try:
         assert _do_step(inst, 0.0) == FMI2_OK
@@ -162,8 +168,12 @@ def test_error_enters_terminated(fmu):
         assert "injected error" in " ".join(inst.errors())
         assert _get(inst, "clock") == (FMI2_OK, pytest.approx(0.1))   # getters still work
         assert _do_step(inst, 0.1) == FMI2_ERROR
-        assert "not allowed in state terminated" in inst.errors()[-1]
+        assert "not allowed in state error" in inst.errors()[-1]
+        assert _bool_status(inst, fmi2Terminated)[0] == FMI2_ERROR
+        assert _real_status(inst, fmi2LastSuccessfulTime)[0] == FMI2_ERROR
+        assert "fmi2GetRealStatus: not allowed in state error" in inst.errors()[-1]
         assert inst.status_of("fmi2Terminate") == FMI2_ERROR       # already terminated
+        assert _set_u(inst, 1.0) == FMI2_ERROR
         assert inst.status_of("fmi2Reset") == FMI2_OK               # reset is allowed
         inst.init(error_at=1e300)
         assert _do_step(inst, 0.0) == FMI2_OK

@@ -59,10 +59,8 @@ def test_push_is_a_rectangular_pulse_at_the_current_time(scenario_fmu):
 
 
 @pytest.mark.parametrize("params, message", [
-    (dict(setpoint_kind=7), "setpoint_kind must be"),
-    (dict(setpoint_kind=4, table_n=0), "table_n must be"),
+    (dict(setpoint_kind=4, table_n=0), "needs table_n >= 1"),
     (dict(setpoint_kind=4, table_n=2, table_t_1=1.0, table_t_2=0.5), "must not decrease"),
-    (dict(setpoint_kind=2, period=0.0), "period must be > 0"),
 ])
 def test_bad_parameters_are_reported(scenario_fmu, params, message):
     inst = Instance(scenario_fmu, "bad")

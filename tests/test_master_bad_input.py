@@ -72,7 +72,7 @@ def test_parameter_rejected_by_the_fmu_gives_its_reason(tmp_path):
     text = str(info.value)
     # the plant's own logger message, attributed to the plant, at the line of the value
     assert "plant rejected its parameter values at initialization" in text
-    assert "Plant parameters: max_step must be > 0" in text
+    assert "'max_step' = 0 is out of range: max_step must be > 0" in text
     assert info.value.file == "r.yaml" and info.value.line == 4
     assert not log.exists()
 

@@ -58,12 +58,9 @@ static fmi2Status check(ModelInstance *m)
 {
     const ModelVariables *p = &m->v;
     const char *bad = NULL;
-    if (!(p->period > 0)) bad = "period must be > 0";
-    else if (!(p->encoder_resolution > 0 && p->gear_ratio != 0 && p->r_w > 0))
-        bad = "encoder_resolution and r_w must be > 0 and gear_ratio non-zero";
-    else if (!(p->gyro_sensitivity > 0 && p->accel_sensitivity > 0))
-        bad = "gyro_sensitivity and accel_sensitivity must be > 0";
-    else if (!(isfinite(p->x_ref) && isfinite(p->x_t) && isfinite(p->theta) &&
+    /* the parameters' ranges (period > 0, ...) are declared in spec.py and enforced by the
+     * glue at fmi2SetReal/fmi2SetInteger; inputs have no declared range, only this */
+    if (!(isfinite(p->x_ref) && isfinite(p->x_t) && isfinite(p->theta) &&
                isfinite(p->x_t_dot) && isfinite(p->theta_dot)))
         bad = "Real inputs must be finite";
     if (bad) {

@@ -6,8 +6,9 @@
  *  - one place, settle(), merges a call's status and moves the state machine (the shape of
  *    the Reference FMUs' CALL macro): Discard from a step -> stepFailed, time not advanced
  *    (unless the model asked to end the simulation, having completed the step); Error ->
- *    terminated (FMI 2.0, 2.1.3: the instance cannot continue; getters, the FMU state
- *    functions, fmi2Reset and fmi2FreeInstance remain); Fatal -> fatal (only
+ *    error, a terminated instance (FMI 2.0, 2.1.3: it cannot continue; getters for
+ *    debugging, the FMU state functions, fmi2Reset and fmi2FreeInstance remain, and - FMI
+ *    2.0's table for the error state - not fmi2GetXXXStatus); Fatal -> fatal (only
  *    fmi2FreeInstance);
  *  - the status returned by one call only escalates (OK < Warning < Discard < Error < Fatal);
  *  - no global mutable data: several instances can live in one process;
@@ -32,21 +33,23 @@
 enum { LOG_ERROR = 0, LOG_WARNING = 1, LOG_DISCARD = 2, LOG_CALLS = 3 };
 
 #define LIVE_STATES (ST_INSTANTIATED | ST_INIT_MODE | ST_STEP_COMPLETE | ST_STEP_FAILED | \
-                     ST_TERMINATED)
+                     ST_TERMINATED | ST_ERROR)
 #define MASK_SET_DEBUG_LOGGING LIVE_STATES
 #define MASK_SETUP_EXPERIMENT ST_INSTANTIATED
 #define MASK_ENTER_INIT ST_INSTANTIATED
 #define MASK_EXIT_INIT ST_INIT_MODE
 #define MASK_TERMINATE (ST_STEP_COMPLETE | ST_STEP_FAILED)
 #define MASK_RESET LIVE_STATES
-#define MASK_GET (ST_INIT_MODE | ST_STEP_COMPLETE | ST_STEP_FAILED | ST_TERMINATED)
+#define MASK_GET (ST_INIT_MODE | ST_STEP_COMPLETE | ST_STEP_FAILED | ST_TERMINATED | ST_ERROR)
 #define MASK_SET (ST_INSTANTIATED | ST_INIT_MODE | ST_STEP_COMPLETE)
 #define MASK_GET_FMU_STATE LIVE_STATES
 #define MASK_SET_FMU_STATE LIVE_STATES
 #define MASK_DO_STEP ST_STEP_COMPLETE
+/* not in the error state: FMI 2.0's table allows the status functions after fmi2Terminate
+ * but not after fmi2Error */
 #define MASK_STATUS (ST_STEP_COMPLETE | ST_STEP_FAILED | ST_TERMINATED)
 #define MASK_DERIVATIVES (ST_INSTANTIATED | ST_INIT_MODE | ST_STEP_COMPLETE | ST_STEP_FAILED | \
-                          ST_TERMINATED)
+                          ST_TERMINATED | ST_ERROR)
 
 /* The FMU state: a flat copy of everything that defines the instance's future behaviour.
  * Plain data only, so a copy, a serialised byte string and a restore are all memcpy. */
@@ -75,6 +78,7 @@ static const char *state_name(GlueState s)
     case ST_STEP_COMPLETE: return "stepComplete";
     case ST_STEP_FAILED: return "stepFailed";
     case ST_TERMINATED: return "terminated";
+    case ST_ERROR: return "error";
     case ST_FATAL: return "fatal";
     }
     return "unknown";
@@ -83,7 +87,7 @@ static const char *state_name(GlueState s)
 static void mask_names(int mask, char *buf, size_t n)
 {
     static const GlueState all[] = {ST_INSTANTIATED, ST_INIT_MODE, ST_STEP_COMPLETE,
-                                    ST_STEP_FAILED, ST_TERMINATED, ST_FATAL};
+                                    ST_STEP_FAILED, ST_TERMINATED, ST_ERROR, ST_FATAL};
     size_t i;
     buf[0] = '\0';
     for (i = 0; i < sizeof all / sizeof all[0]; i++) {
@@ -151,12 +155,13 @@ static void log_call(ModelInstance *m, const char *fmt, ...)
 
 /* The one place where a call's status moves the state machine. `stepping`: the status is
  * that of fmi2DoStep (Discard means stepFailed there; elsewhere Discard changes nothing).
- * Fatal is final; Error ends the instance's simulation (terminated). */
+ * Fatal is final; Error ends the instance's simulation (the error state: terminated, and
+ * without the status functions). */
 static fmi2Status settle(ModelInstance *m, fmi2Status status, int stepping)
 {
     if (status >= fmi2Fatal) m->state = ST_FATAL;
     else if (status >= fmi2Error) {
-        if (m->state != ST_FATAL) m->state = ST_TERMINATED;
+        if (m->state != ST_FATAL) m->state = ST_ERROR;
     } else if (status == fmi2Discard && stepping) m->state = ST_STEP_FAILED;
     return status;
 }
@@ -462,6 +467,49 @@ static int settable(ModelInstance *m, const char *fn, const VarInfo *info)
 
 #define VALUE_PTR(m, info, T) ((T *)((char *)&(m)->v + (info)->offset))
 
+/* Shortest of %.15g / %.17g that reads back as the same double (0.1, not 0.10000000000000001). */
+static const char *number_text(double x, char *buf, size_t n)
+{
+    snprintf(buf, n, "%.15g", x);
+    if (strtod(buf, NULL) != x) snprintf(buf, n, "%.17g", x);
+    return buf;
+}
+
+/* The one range check of the FMU: the bounds generated from the spec (modelDescription.xml
+ * min/max). Returns 0 and sets `why` ("must be > 0") when `value` is outside them; NaN is
+ * outside any bound. */
+static int within_bounds(const VarInfo *info, double value, char *why, size_t n)
+{
+    char num[40];
+    if (info->bounds & HAS_MIN) {
+        const int strict = (info->bounds & MIN_EXCLUSIVE) != 0;
+        if (!(strict ? value > info->min : value >= info->min)) {
+            snprintf(why, n, "must be %s %s", strict ? ">" : ">=",
+                     number_text(info->min, num, sizeof num));
+            return 0;
+        }
+    }
+    if (info->bounds & HAS_MAX) {
+        const int strict = (info->bounds & MAX_EXCLUSIVE) != 0;
+        if (!(strict ? value < info->max : value <= info->max)) {
+            snprintf(why, n, "must be %s %s", strict ? "<" : "<=",
+                     number_text(info->max, num, sizeof num));
+            return 0;
+        }
+    }
+    return 1;
+}
+
+static int value_accepted(ModelInstance *m, const char *fn, const VarInfo *info, double value)
+{
+    char why[80], num[40];
+    if (!info->bounds || within_bounds(info, value, why, sizeof why)) return 1;
+    fail(m, fn, "'%s' = %s is out of range: %s %s (the bound declared in "
+         "modelDescription.xml); nothing was set", info->name,
+         number_text(value, num, sizeof num), info->name, why);
+    return 0;
+}
+
 #define GETTER(NAME, VT, T)                                                                    \
     fmi2Status NAME(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, T value[])     \
     {                                                                                          \
@@ -495,8 +543,9 @@ fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
     return fail(m, "fmi2GetString", "this FMU has no String variables");
 }
 
-/* Values are checked for the whole call before any is written, so a failing call changes
- * nothing. Booleans are normalised to fmi2True/fmi2False. */
+/* Values are checked for the whole call (type, causality and state, then the bounds) before
+ * any is written, so a failing call changes nothing. Booleans are normalised to
+ * fmi2True/fmi2False. */
 #define SETTER(NAME, VT, T, CONVERT)                                                           \
     fmi2Status NAME(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,                \
                     const T value[])                                                           \
@@ -509,6 +558,8 @@ fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
         for (i = 0; i < nvr; i++) {                                                            \
             const VarInfo *info = lookup(m, #NAME, vr[i], VT);                                 \
             if (!info || !settable(m, #NAME, info)) return fmi2Error;                          \
+            if (VT != VT_BOOLEAN && !value_accepted(m, #NAME, info, (double)value[i]))         \
+                return fmi2Error;                                                              \
         }                                                                                      \
         for (i = 0; i < nvr; i++) {                                                            \
             const VarInfo *info = &MODEL_VARIABLE_INFO[vr[i]];                                 \
@@ -573,6 +624,23 @@ static int snapshot_valid(ModelInstance *m, const char *fn, const Snapshot *s)
             fail(m, fn, "FMU state holds an invalid machine state %d (one live state expected)",
                  (int)s->state);
             return 0;
+        }
+    }
+    /* the variables too: a restored state must not bring in what fmi2SetXXX refuses */
+    {
+        size_t i;
+        char why[80], num[40];
+        for (i = 0; i < MODEL_N_VARIABLES; i++) {
+            const VarInfo *info = &MODEL_VARIABLE_INFO[i];
+            const char *at = (const char *)&s->v + info->offset;
+            double value;
+            if (!info->bounds || info->type == VT_BOOLEAN) continue;
+            value = info->type == VT_REAL ? *(const fmi2Real *)at : *(const fmi2Integer *)at;
+            if (!within_bounds(info, value, why, sizeof why)) {
+                fail(m, fn, "FMU state holds '%s' = %s, which %s", info->name,
+                     number_text(value, num, sizeof num), why);
+                return 0;
+            }
         }
     }
     return 1;

@@ -21,12 +21,21 @@ typedef enum { VT_REAL, VT_INTEGER, VT_BOOLEAN } VarType;
 typedef enum { CA_PARAMETER, CA_INPUT, CA_OUTPUT, CA_LOCAL } VarCausality;
 typedef enum { VA_FIXED, VA_TUNABLE, VA_DISCRETE, VA_CONTINUOUS } VarVariability;
 
+/* Bounds of a variable (flags of VarInfo.bounds), generated from the spec's min/max: the
+ * glue refuses a value outside them at fmi2SetReal/fmi2SetInteger (and in a restored FMU
+ * state), so model.c checks only what relates several variables. An exclusive bound is the
+ * spec's strict one (value > min); modelDescription.xml carries it as the next
+ * representable value, which accepts exactly the same values. */
+enum { HAS_MIN = 1, HAS_MAX = 2, MIN_EXCLUSIVE = 4, MAX_EXCLUSIVE = 8 };
+
 typedef struct {
     const char *name;
     VarType type;
     VarCausality causality;
     VarVariability variability;
     size_t offset;  /* of the value inside ModelVariables */
+    int bounds;     /* HAS_MIN | HAS_MAX | MIN_EXCLUSIVE | MAX_EXCLUSIVE */
+    double min, max;  /* the spec's bounds (exact: Integers fit a double) */
 } VarInfo;
 
 #include "model_variables.h"
@@ -37,7 +46,12 @@ typedef enum {
     ST_INIT_MODE = 1 << 1,
     ST_STEP_COMPLETE = 1 << 2,
     ST_STEP_FAILED = 1 << 3,
-    ST_TERMINATED = 1 << 4,   /* also after fmi2Error (as the Reference FMUs do) */
+    ST_TERMINATED = 1 << 4,
+    /* after fmi2Error. The instance is terminated (it cannot step, be set or terminated
+     * again; fmi2Reset, getters for debugging, the FMU-state functions and fmi2FreeInstance
+     * remain), as the Reference FMUs do; unlike after fmi2Terminate, FMI 2.0's error state
+     * also refuses fmi2GetXXXStatus (FMI 2.0, section 4.2.4, the co-simulation table). */
+    ST_ERROR = 1 << 5,
     ST_FATAL = 1 << 6
 } GlueState;
 

@@ -100,23 +100,13 @@ static void rk4(const ModelVariables *p, double x[N_STATES], double cmd, double 
     for (i = 0; i < N_STATES; i++) x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
 }
 
+/* Each parameter's own range (r_w > 0, push_model 0..1, ...) is declared in spec.py and
+ * enforced by the glue at fmi2SetReal/fmi2SetInteger; here only what relates several. */
 static fmi2Status check_parameters(ModelInstance *m)
 {
     const ModelVariables *p = &m->v;
     const char *bad = NULL;
-    if (!(p->r_w > 0)) bad = "r_w must be > 0";
-    else if (!(p->m_b > 0)) bad = "m_b must be > 0";
-    else if (!(p->l > 0)) bad = "l must be > 0";
-    else if (!(p->I_b >= 0 && p->m_w >= 0 && p->I_w >= 0 && p->b_w >= 0))
-        bad = "I_b, m_w, I_w and b_w must be >= 0";
-    else if (!(p->n_motors >= 1)) bad = "n_motors must be >= 1";
-    else if (!(p->tau_m >= 0)) bad = "tau_m must be >= 0";
-    else if (!(p->torque_max >= 0)) bad = "torque_max must be >= 0";
-    else if (!(p->max_step > 0)) bad = "max_step must be > 0";
-    else if (!(p->ground_angle > 0)) bad = "ground_angle must be > 0";
-    else if (p->push_model != 0 && p->push_model != 1)
-        bad = "push_model must be 0 (force at the centre of mass) or 1 (pivot torque F l)";
-    else if (!(p->I_b + p->m_b * p->l * p->l > 0)) bad = "I_b + m_b l^2 must be > 0";
+    if (!(p->I_b + p->m_b * p->l * p->l > 0)) bad = "I_b + m_b l^2 must be > 0";
     if (bad) {
         fmu_log(m, fmi2Error, "Plant parameters: %s", bad);
         return fmi2Error;

@@ -27,10 +27,10 @@ def spec(vehicle, design=None) -> ModelSpec:
         real_input("push_force", 0.0, "N",
                    "Horizontal push F on the chassis (at the centre of mass, see push_model)"),
         # -- parameters: vehicle (Table I, section IV-D) ----------------------------------
-        param("m_b", v.m_b, "kg", "Chassis mass (Table I)", min=0.0),
+        param("m_b", v.m_b, "kg", "Chassis mass (Table I)", gt=0.0),
         param("I_b", v.I_b, "kg.m2", "Chassis inertia about the wheel axis (Table I)", min=0.0),
-        param("l", v.l, "m", "Axle to chassis centre of mass (Table I)"),
-        param("r_w", v.r_w, "m", "Wheel radius (Table I)", min=0.0),
+        param("l", v.l, "m", "Axle to chassis centre of mass (Table I)", gt=0.0),
+        param("r_w", v.r_w, "m", "Wheel radius (Table I)", gt=0.0),
         param("m_w", v.m_w, "kg", "Mass of one wheel (Table I)", min=0.0),
         param("I_w", v.I_w, "kg.m2", "Inertia of one wheel about its axis (Table I)", min=0.0),
         param("b_w", v.b_w, "N.m.s/rad", "Wheel-ground damping per wheel (Table I, eq 10)",
@@ -45,7 +45,7 @@ def spec(vehicle, design=None) -> ModelSpec:
               "Saturation of the total wheel torque |T_w| (both motors)", min=0.0),
         param("imu_distance", v.imu_distance, "m", "IMU distance from the axle along the chassis"),
         param("ground_angle", v.ground_angle, "rad",
-              "|theta| at which the chassis touches the ground", min=0.0),
+              "|theta| at which the chassis touches the ground", gt=0.0),
         param("ground_contact", True, None,
               "true: the chassis stops on the ground at |theta| = ground_angle (inelastic) and "
               "'fallen' latches; false: no ground, the pendulum may swing through (Fig 2)"),
@@ -55,7 +55,7 @@ def spec(vehicle, design=None) -> ModelSpec:
               "(eq 13, Q_theta only)", min=0, max=1),
         param("max_step", 1e-4, "s",
               "Largest internal RK4 step; each doStep of h uses ceil(h/max_step) equal steps",
-              min=0.0),
+              gt=0.0),
         # -- parameters: initial state (eq 21) --------------------------------------------
         param("x_t0", 0.0, "m", "Initial position x_t(t0)"),
         param("theta0", 0.0, "rad", "Initial tilt theta(t0)"),

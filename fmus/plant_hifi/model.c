@@ -366,23 +366,9 @@ static fmi2Status check_parameters(ModelInstance *m)
 {
     const ModelVariables *p = &m->v;
     const char *bad = NULL;
-    if (!(p->r_w > 0)) bad = "r_w must be > 0";
-    else if (!(p->m_b > 0)) bad = "m_b must be > 0";
-    else if (!(p->l > 0)) bad = "l must be > 0";
-    else if (!(p->I_b >= 0 && p->m_w >= 0 && p->I_w >= 0 && p->b_w >= 0))
-        bad = "I_b, m_w, I_w and b_w must be >= 0";
-    else if (!(p->track_width > 0)) bad = "track_width must be > 0";
-    else if (!(p->I_roll >= 0 && p->I_yaw >= 0 && p->I_wd >= 0))
-        bad = "I_roll, I_yaw and I_wd must be >= 0";
-    else if (!(p->I_yaw + 2.0 * p->I_wd + p->m_w > 0)) bad = "the yaw inertia must be > 0";
-    else if (!(p->tau_m >= 0)) bad = "tau_m must be >= 0";
-    else if (!(p->torque_max >= 0)) bad = "torque_max must be >= 0";
-    else if (!(p->max_step > 0)) bad = "max_step must be > 0";
-    else if (!(p->ground_angle > 0)) bad = "ground_angle must be > 0";
-    else if (p->push_model != 0 && p->push_model != 1)
-        bad = "push_model must be 0 (force at the centre of mass) or 1 (pivot torque F l)";
-    else if (p->rig < 0 || p->rig > 2)
-        bad = "rig must be 0 (ground), 1 (bench, wheels free) or 2 (bench, wheels blocked)";
+    /* each parameter's own range is declared in spec.py and enforced by the glue at
+     * fmi2SetReal/fmi2SetInteger; here only what relates several */
+    if (!(p->I_yaw + 2.0 * p->I_wd + p->m_w > 0)) bad = "the yaw inertia must be > 0";
     else if (p->slip && !(p->mu_static > 0 && p->mu_dynamic > 0 && p->v_stribeck > 0 &&
                           p->v_reg > 0))
         bad = "slip needs mu_static, mu_dynamic, v_stribeck and v_reg > 0";
@@ -390,10 +376,6 @@ static fmi2Status check_parameters(ModelInstance *m)
     else if (p->dc_motor && !(p->supply_voltage > 0 && p->k_e > 0 && p->resistance > 0 &&
                               p->inductance >= 0 && p->current_limit > 0))
         bad = "dc_motor needs supply_voltage, k_e, resistance, current_limit > 0, inductance >= 0";
-    else if (!(p->motor1_scale >= 0 && p->motor2_scale >= 0))
-        bad = "motor1_scale and motor2_scale must be >= 0";
-    else if (!(p->rotor_inertia >= 0 && p->gear_coulomb >= 0 && p->backlash >= 0))
-        bad = "rotor_inertia, gear_coulomb and backlash must be >= 0";
     else if (p->gear_coulomb > 0 && !(p->gear_friction_velocity > 0))
         bad = "gear_coulomb needs gear_friction_velocity > 0";
     else if (p->backlash > 0 && !(p->rotor_inertia > 0))

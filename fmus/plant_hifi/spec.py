@@ -75,11 +75,11 @@ def spec(vehicle, design=None) -> ModelSpec:
         real_input("push_force", 0.0, "N",
                    "Horizontal push F on the chassis along the heading (see push_model)"),
         # -- parameters shared with Plant ---------------------------------------------------
-        param("m_b", v.m_b, "kg", "Chassis mass (Table I)", min=0.0),
+        param("m_b", v.m_b, "kg", "Chassis mass (Table I)", gt=0.0),
         param("I_b", v.I_b, "kg.m2", "Chassis pitch inertia about its centre of mass (Table I)",
               min=0.0),
-        param("l", v.l, "m", "Axle to chassis centre of mass (Table I)"),
-        param("r_w", v.r_w, "m", "Wheel radius (Table I)", min=0.0),
+        param("l", v.l, "m", "Axle to chassis centre of mass (Table I)", gt=0.0),
+        param("r_w", v.r_w, "m", "Wheel radius (Table I)", gt=0.0),
         param("m_w", v.m_w, "kg", "Mass of one wheel (Table I)", min=0.0),
         param("I_w", v.I_w, "kg.m2", "Inertia of one wheel about its axle (Table I)", min=0.0),
         param("b_w", v.b_w, "N.m.s/rad",
@@ -95,7 +95,7 @@ def spec(vehicle, design=None) -> ModelSpec:
               min=0.0),
         param("imu_distance", v.imu_distance, "m", "IMU distance from the axle along the chassis"),
         param("ground_angle", v.ground_angle, "rad",
-              "|theta| at which the chassis touches the ground", min=0.0),
+              "|theta| at which the chassis touches the ground", gt=0.0),
         param("ground_contact", True, None,
               "true: the chassis stops on the ground at |theta| = ground_angle and 'fallen' "
               "latches; false: no ground"),
@@ -104,10 +104,10 @@ def spec(vehicle, design=None) -> ModelSpec:
               min=0, max=1),
         param("max_step", 1e-4, "s",
               f"Largest internal RK4 step; a doStep of h uses ceil(h/max_step) equal steps, at "
-              f"most {MAX_SUBSTEPS} (else fmi2Error)", min=0.0),
+              f"most {MAX_SUBSTEPS} (else fmi2Error)", gt=0.0),
         # -- geometry and inertia beyond Table I ------------------------------------------
         param("track_width", hf.track_width, "m", "Distance of the two wheel contact points",
-              min=0.0),
+              gt=0.0),
         param("I_roll", hf.I_roll, "kg.m2",
               "Chassis inertia about its forward axis through the centre of mass", min=0.0),
         param("I_yaw", hf.I_yaw, "kg.m2",

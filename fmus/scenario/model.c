@@ -5,7 +5,6 @@
 #include "fmu_glue.h"
 
 #define PI 3.14159265358979323846
-#define TABLE_SIZE ((int)(sizeof(((ModelVariables *)0)->table_t) / sizeof(double)))
 
 static double table_value(const ModelVariables *p, double t)
 {
@@ -58,19 +57,13 @@ fmi2Status model_init(ModelInstance *m)
 {
     const ModelVariables *p = &m->v;
     int i;
-    if (p->setpoint_kind < 0 || p->setpoint_kind > 4) {
-        fmu_log(m, fmi2Error, "Scenario: setpoint_kind must be 0 constant, 1 step, 2 sine, "
-                "3 ramp or 4 table, got %d", (int)p->setpoint_kind);
-        return fmi2Error;
-    }
-    if (p->setpoint_kind == 2 && !(p->period > 0)) {
-        fmu_log(m, fmi2Error, "Scenario: period must be > 0 for a sine setpoint");
-        return fmi2Error;
-    }
+    /* each parameter's own range (setpoint_kind 0..4, table_n 0..64, period > 0,
+     * push_duration >= 0) is declared in spec.py and enforced by the glue at
+     * fmi2SetReal/fmi2SetInteger; here only what relates several */
     if (p->setpoint_kind == 4) {
-        if (p->table_n < 1 || p->table_n > TABLE_SIZE) {
-            fmu_log(m, fmi2Error, "Scenario: table_n must be 1..%d, got %d", TABLE_SIZE,
-                    (int)p->table_n);
+        if (p->table_n < 1) {
+            fmu_log(m, fmi2Error, "Scenario: a table setpoint (setpoint_kind 4) needs table_n "
+                    ">= 1, got %d", (int)p->table_n);
             return fmi2Error;
         }
         for (i = 1; i < p->table_n; i++) {
@@ -80,10 +73,6 @@ fmi2Status model_init(ModelInstance *m)
                 return fmi2Error;
             }
         }
-    }
-    if (!(p->push_duration >= 0)) {
-        fmu_log(m, fmi2Error, "Scenario: push_duration must be >= 0");
-        return fmi2Error;
     }
     return fmi2OK;
 }

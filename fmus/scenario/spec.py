@@ -45,7 +45,7 @@ def spec(vehicle=None, design=None) -> ModelSpec:
         param("final", 0.0, "m", "kind 1: setpoint after the step"),
         param("offset", 0.0, "m", "kind 2: mean of the sine"),
         param("amplitude", 0.0, "m", "kind 2: amplitude of the sine"),
-        param("period", 1.0, "s", "kind 2: period of the sine", min=0.0),
+        param("period", 1.0, "s", "kind 2: period of the sine", gt=0.0),
         param("phase", 0.0, "rad", "kind 2: phase of the sine at t = 0"),
         param("ramp_start", 0.0, "s", "kind 3: time the ramp starts"),
         param("slope", 0.0, "m/s", "kind 3: slope of the ramp"),

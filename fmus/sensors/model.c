@@ -153,17 +153,9 @@ static fmi2Status check(ModelInstance *m)
 {
     const ModelVariables *p = &m->v;
     const char *bad = NULL;
-    if (!(p->sample_period > 0)) bad = "sample_period must be > 0";
-    else if (!(p->encoder_resolution > 0)) bad = "encoder_resolution must be > 0";
-    else if (!(p->gyro_sensitivity > 0 && p->accel_sensitivity > 0))
-        bad = "gyro_sensitivity and accel_sensitivity must be > 0";
-    else if (!(p->gyro_full_scale > 0 && p->accel_full_scale > 0))
-        bad = "gyro_full_scale and accel_full_scale must be > 0";
-    else if (!(p->gyro_noise_density >= 0 && p->accel_noise_density >= 0))
-        bad = "noise densities must be >= 0";
-    else if (p->gyro_dynamics && !(p->gyro_natural_frequency > 0 && p->gyro_damping > 0))
-        bad = "gyro_natural_frequency and gyro_damping must be > 0 with gyro_dynamics";
-    else if (!(isfinite(p->motor_angle) && isfinite(p->motor_speed) && isfinite(p->imu_omega) &&
+    /* the parameters' ranges (sample_period > 0, ...) are declared in spec.py and enforced by
+     * the glue at fmi2SetReal/fmi2SetInteger; inputs have no declared range, only this */
+    if (!(isfinite(p->motor_angle) && isfinite(p->motor_speed) && isfinite(p->imu_omega) &&
                isfinite(p->imu_ax) && isfinite(p->imu_az)))
         bad = "inputs must be finite";
     if (bad) {

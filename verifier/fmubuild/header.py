@@ -55,6 +55,18 @@ def _c_literal(v) -> str:
     return str(int(v.start))
 
 
+def _bounds(v) -> str:
+    """``flags, min, max`` of a VarInfo: the spec's bounds as exact C99 hex-float literals."""
+    flags = []
+    if v.min is not None:
+        flags.append("HAS_MIN" + (" | MIN_EXCLUSIVE" if v.min_exclusive else ""))
+    if v.max is not None:
+        flags.append("HAS_MAX" + (" | MAX_EXCLUSIVE" if v.max_exclusive else ""))
+    lo = float(v.min).hex() if v.min is not None else "0.0"
+    hi = float(v.max).hex() if v.max is not None else "0.0"
+    return f"{' | '.join(flags) or '0'}, {lo}, {hi}"
+
+
 def header_text(spec: ModelSpec, guid: str) -> str:
     spec.check()
     ident = spec.model_identifier
@@ -86,7 +98,8 @@ def header_text(spec: ModelSpec, guid: str) -> str:
             "static const VarInfo MODEL_VARIABLE_INFO[MODEL_N_VARIABLES] = {"]
     for v in spec.variables:
         out.append(f"    {{{_c_string(v.name)}, {_C_ENUM[v.type]}, {_C_ENUM[v.causality]}, "
-                   f"{_C_ENUM[v.variability]}, offsetof(ModelVariables, {v.field})}},")
+                   f"{_C_ENUM[v.variability]}, offsetof(ModelVariables, {v.field}), "
+                   f"{_bounds(v)}}},")
     out += ["};", "",
             "static const char *const MODEL_LOG_CATEGORIES[MODEL_N_LOG_CATEGORIES] = {"]
     out += [f"    {_c_string(name)}," for name, _ in spec.log_categories]

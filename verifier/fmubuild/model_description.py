@@ -61,10 +61,11 @@ def _scalar_variable(spec: ModelSpec, v: Variable) -> list[str]:
         type_attrs.append(("unit", v.unit))
         if v.derivative_of:
             type_attrs.append(("derivative", spec.index_of(v.derivative_of)))
-    if v.min is not None:
-        type_attrs.append(("min", fmt_value(v.min)))
-    if v.max is not None:
-        type_attrs.append(("max", fmt_value(v.max)))
+    # the bounds the glue enforces, strict ones as the next representable value
+    if v.declared_min is not None:
+        type_attrs.append(("min", fmt_value(v.declared_min)))
+    if v.declared_max is not None:
+        type_attrs.append(("max", fmt_value(v.declared_max)))
     if v.start is not None:
         type_attrs.append(("start", fmt_value(v.start)))
     index = spec.index_of(v.name)

@@ -50,8 +50,12 @@ class Variable:
     depends: tuple[str, ...] | None = None
     initial_depends: tuple[str, ...] | None = None
     derivative_of: str | None = None  #: name of the state this Real is the derivative of
+    #: range of the values the FMU accepts (fmi2SetReal/fmi2SetInteger refuse others, see
+    #: :meth:`declared_min`); ``min_exclusive``/``max_exclusive`` make a bound strict.
     min: float | None = None
     max: float | None = None
+    min_exclusive: bool = False
+    max_exclusive: bool = False
     #: member of the generated C struct holding the value, e.g. ``M[0][2]``; default ``name``.
     #: Lets scalar FMI variables such as ``M_1_3`` form one C matrix for the equations.
     c_field: str | None = None
@@ -59,6 +63,25 @@ class Variable:
     @property
     def field(self) -> str:
         return self.c_field or self.name
+
+    @property
+    def declared_min(self) -> float | int | None:
+        """The ``min`` attribute of modelDescription.xml: the smallest accepted value.
+
+        FMI 2.0 bounds are inclusive, so a strict bound is written as the next representable
+        value (``x > 0`` is exactly ``x >= 5e-324`` for a double, ``n > 0`` is ``n >= 1``):
+        the XML then says exactly what the glue enforces."""
+        return _inclusive(self.type, self.min, self.min_exclusive, math.inf)
+
+    @property
+    def declared_max(self) -> float | int | None:
+        """The ``max`` attribute of modelDescription.xml (see :attr:`declared_min`)."""
+        return _inclusive(self.type, self.max, self.max_exclusive, -math.inf)
+
+    def accepts(self, value) -> bool:
+        """Whether ``value`` is inside the bounds (what the glue checks)."""
+        lo, hi = self.declared_min, self.declared_max
+        return (lo is None or value >= lo) and (hi is None or value <= hi)
 
     @property
     def c_type(self) -> str:
@@ -150,6 +173,19 @@ class ModelSpec:
                 raise ValueError(f"{where}: calculated variables have no start value")
             if isinstance(v.start, float) and not math.isfinite(v.start):
                 raise ValueError(f"{where}: start value must be finite")
+            if v.min is not None or v.max is not None or v.min_exclusive or v.max_exclusive:
+                if v.type not in ("Real", "Integer"):
+                    raise ValueError(f"{where}: only Reals and Integers carry min/max")
+                if (v.min_exclusive and v.min is None) or (v.max_exclusive and v.max is None):
+                    raise ValueError(f"{where}: an exclusive bound needs its value")
+                for b in (v.min, v.max):
+                    if b is not None and not math.isfinite(b):
+                        raise ValueError(f"{where}: bounds must be finite")
+                lo, hi = v.declared_min, v.declared_max
+                if lo is not None and hi is not None and lo > hi:
+                    raise ValueError(f"{where}: min is above max")
+                if v.start is not None and not v.accepts(v.start):
+                    raise ValueError(f"{where}: start value {v.start!r} is outside its bounds")
             for dep in (v.depends or ()) + (v.initial_depends or ()):
                 if dep not in {w.name for w in self.variables}:
                     raise ValueError(f"{where}: unknown dependency {dep!r}")
@@ -179,9 +215,14 @@ class ModelSpec:
 
 # -- helpers that keep the per-model specs short ---------------------------------------------
 def param(name: str, start, unit: str | None, description: str, *, type: str | None = None,
-          variability: str = "fixed", min=None, max=None,
+          variability: str = "fixed", min=None, max=None, gt=None, lt=None,
           c_field: str | None = None) -> Variable:
-    """A parameter (causality parameter, initial exact)."""
+    """A parameter (causality parameter, initial exact).
+
+    ``min``/``max`` are inclusive bounds, ``gt``/``lt`` strict ones (value > gt, < lt);
+    the glue refuses a value outside them at fmi2SetReal/fmi2SetInteger."""
+    if gt is not None and min is not None or lt is not None and max is not None:
+        raise ValueError(f"{name}: give min or gt, max or lt, not both")
     vtype = type or _infer_type(start)
     if vtype == "Real":
         start = float(start)
@@ -190,7 +231,9 @@ def param(name: str, start, unit: str | None, description: str, *, type: str | N
     else:
         start = bool(start)
     return Variable(name, vtype, "parameter", variability, description, start=start,
-                    unit=unit if vtype == "Real" else None, initial="exact", min=min, max=max,
+                    unit=unit if vtype == "Real" else None, initial="exact",
+                    min=gt if gt is not None else min, max=lt if lt is not None else max,
+                    min_exclusive=gt is not None, max_exclusive=lt is not None,
                     c_field=c_field)
 
 
@@ -219,6 +262,16 @@ def local(name: str, unit: str, description: str, *, derivative_of: str | None =
     return Variable(name, "Real", "local", "continuous", description, unit=unit,
                     initial="calculated", derivative_of=derivative_of, depends=depends,
                     initial_depends=tuple(initial_depends))
+
+
+def _inclusive(vtype: str, bound, exclusive: bool, toward: float):
+    if bound is None:
+        return None
+    if vtype == "Integer":
+        b = int(bound)
+        return b + (1 if toward > 0 else -1) if exclusive else b
+    b = float(bound)
+    return math.nextafter(b, toward) if exclusive else b
 
 
 def _infer_type(start) -> str:
