@@ -12,13 +12,20 @@ here independently of the glue:
 * a function called where the standard does not allow it, or with invalid arguments, returns
   fmi2Error - the standard leaves the behaviour undefined; an FMU that checks must refuse;
 * after fmi2Error the instance is in the state *error*, after fmi2Fatal in *fatal*;
-  fmi2SetFMUstate restores the state machine of the FMU state it is given.
+  fmi2SetFMUstate restores the state machine of the FMU state it is given;
+* in *error* the table allows the getters (for debugging), the FMU-state functions,
+  fmi2SetDebugLogging, fmi2Reset and fmi2FreeInstance - not fmi2GetXXXStatus, which
+  *terminated* allows (an FMU may implement error as a terminated instance, as the Reference
+  FMUs do, but must then still refuse the status functions there);
+* a value outside the min/max of the model description is refused with fmi2Error (the
+  standard lets an FMU check it; ours do, at fmi2SetReal/fmi2SetInteger).
 """
 
 from __future__ import annotations
 
 import ctypes
 import json
+import math
 import random
 import sys
 from pathlib import Path
@@ -51,6 +58,7 @@ class Batch:
         self.rng = rng
         self.calls = 0
         self.mismatches: list[dict] = []
+        self.states: set[str] = set()
 
     # -- one sequence -----------------------------------------------------------------------
     def sequence(self, j: int, n_calls: int):
@@ -65,6 +73,7 @@ class Batch:
         self.inputs = [v for v in md_vars if v.causality == "input" and v.type == "Real"
                        and v.start is not None]
         self.bad_vr = max(v.valueReference for v in md_vars) + 1000
+        self.bounded = [v for v in self.params if v.min is not None or v.max is not None]
         ops = [o for o in dir(self) if o.startswith("op_")]
         self.seq, self.log = j, []
         for _ in range(n_calls):
@@ -84,6 +93,7 @@ class Batch:
     def check(self, name: str, allowed: set, status: int, ok=(OK,)):
         """Compare ``status`` with the oracle and move the state machine."""
         self.calls += 1
+        self.states.add(self.state)
         expected = set(ok) if self.state in allowed else {ERROR}
         self.log.append(f"{name}@{self.state}->{NAMES.get(status, status)}")
         if status not in expected:
@@ -176,6 +186,25 @@ class Batch:
             status = self.call("fmi2SetInteger", vr, 1, (ctypes.c_int * 1)(int(v.start)))
         self.check(f"fmi2Set{v.type}({v.variability} parameter {v.name})", allowed, status)
 
+    @_op(set())
+    def op_set_out_of_range(self):
+        # just outside a declared bound: refused in every state
+        if not self.bounded:
+            return self.op_get_real_bad_vr()
+        v = self.rng.choice(self.bounded)
+        side = self.rng.choice([s for s in ("min", "max") if getattr(v, s) is not None])
+        bound = float(getattr(v, side))
+        vr = (fmi2ValueReference * 1)(v.valueReference)
+        if v.type == "Real":
+            value = math.nextafter(bound, -math.inf if side == "min" else math.inf)
+            status = self.call("fmi2SetReal", vr, 1, (ctypes.c_double * 1)(value))
+        else:
+            value = int(bound) + (-1 if side == "min" else 1)
+            if not -2**31 <= value < 2**31:
+                return self.op_get_real_bad_vr()
+            status = self.call("fmi2SetInteger", vr, 1, (ctypes.c_int * 1)(value))
+        self.check(f"fmi2Set{v.type}({v.name} = {value!r}, outside its {side})", set(), status)
+
     @_op(SET_INPUT)
     def op_set_input(self):
         if not self.inputs or self.state == I:
@@ -256,7 +285,8 @@ def main(argv):
     batch = Batch(path, random.Random(seed))
     for j in range(n_seq):
         batch.sequence(j, n_calls)
-    print(json.dumps({"calls": batch.calls, "mismatches": batch.mismatches}))
+    print(json.dumps({"calls": batch.calls, "mismatches": batch.mismatches,
+                      "states": sorted(batch.states)}))
 
 
 if __name__ == "__main__":
