@@ -60,7 +60,7 @@ def test_encoder_follows_eq31_on_a_ramp_up_and_down(sensors_fmu, v):
     r = run_sensors(sensors_fmu, 1000, h, inputs, noise=False, motor_angle=phi0)
     expected, last = [], round(phi0 / delta)  # first sample, still: nearest count
     expected.append(last)
-    for k in range(1000):  # output after step k is the sample taken at t_k = k h
+    for k in range(1000):  # output after step k: the sample at t_k+1 on the inputs set at t_k
         phi, rate = profile(k * h)
         last = eq31(phi, rate, delta, last) if k > 0 or rate != 0 else last
         expected.append(last)
@@ -150,17 +150,21 @@ def test_accelerometer_reads_one_g_and_bias(sensors_fmu, v):
 
 def test_gyro_mode_matches_the_second_order_step_response(sensors_fmu, v):
     """eq 34 with a slow mode (20 Hz) so it is visible: exact integration between samples
-    equals the analytic step response at the sample instants, whatever the step size."""
+    equals the analytic step response at the sample instants, whatever the step size. The
+    step is applied after initialization (sample 0 reads 0); the output at t_k = k ms is
+    the sample at t_k."""
     wn, zeta = 2 * np.pi * 20.0, 1 / np.sqrt(2)
     params = dict(noise=False, gyro_dynamics=True, gyro_natural_frequency=20.0,
                   gyro_damping=zeta, gyro_full_scale=100.0)
     step = lambda k, t: dict(imu_omega=2.0)  # step from 0 (initialisation) to 2 rad/s
     for h in (1e-3, 0.25e-3):
         r = run_sensors(sensors_fmu, int(0.1 / h), h, step, **params)
-        t = np.arange(100) * 1e-3
+        t = np.arange(101) * 1e-3     # scipy starts the response at t[0]
         _, y = signal.step(([wn ** 2], [1, 2 * zeta * wn, wn ** 2]), T=t)
-        expected = np.round(2.0 * y * v.gyro_sensitivity)
-        raw = r["gyro_raw"][1:][:: int(round(1e-3 / h))][:100]
+        expected = np.round(2.0 * y[1:] * v.gyro_sensitivity)
+        m = int(round(1e-3 / h))
+        assert r["gyro_raw"][0] == 0 and r["time"][m] == pytest.approx(1e-3)
+        raw = r["gyro_raw"][m::m][:100]
         assert np.max(np.abs(raw - expected)) <= 1
     # with the paper's 27 kHz mode the dynamics are invisible at 1 kHz (section IV-B)
     fast = run_sensors(sensors_fmu, 10, 1e-3, step, noise=False, gyro_dynamics=True)

@@ -1,10 +1,15 @@
 /* Sensors: encoder (paper eqs 30-31), gyro (eq 34) and accelerometer (section IV-C).
  *
- * Sampling: readings are taken at t0 + k sample_period. fmi2DoStep(t, h) takes every sample
- * instant in [t, t + h) using the inputs set before the step (their values at t) and holds
- * the last reading. In initialization mode the outputs preview sample 0 without consuming it,
- * so the first doStep re-takes sample 0 from the inputs present then (same values if the
- * inputs did not change).
+ * Sampling: readings are taken at t0 + k sample_period. Sample 0 (at the start time) is taken
+ * in initialization mode, on the inputs at t0 that the master resolves there, and committed
+ * (its noise draws are consumed, its encoder count is the one later samples hold).
+ * fmi2DoStep(t, h) then takes every sample instant in (t, t + h] on the inputs set before
+ * the step, held over the step, and holds the last reading: under Gauss-Seidel (plant before
+ * sensors) those are the plant's outputs at t + h, so each sample reads the plant at its own
+ * instant; under Jacobi they are the outputs at t, one step old (the scheme's delay). The
+ * Controller samples the same way. (Sample 0 used to be a preview that the first doStep
+ * took again from the inputs then present: under Gauss-Seidel the reading at t0 + h repeated
+ * the noise of the reading at t0 and every later reading used the previous instant's draw.)
  *
  * Noise: xoshiro256** (Blackman and Vigna) seeded through splitmix64, normal deviates by the
  * Marsaglia polar method; the generator state is part of the FMU state. Per sample the
@@ -167,9 +172,8 @@ static fmi2Status check(ModelInstance *m)
 
 fmi2Status model_init(ModelInstance *m)
 {
-    ModelInternal preview;
-    int i;
     if (check(m) != fmi2OK) return fmi2Error;
+    /* idempotent: every call starts again from the seed with the inputs as they are now */
     seed_rng(&m->s, m->v.seed);
     m->s.next_k = 0;
     m->s.count = 0;
@@ -177,9 +181,8 @@ fmi2Status model_init(ModelInstance *m)
     m->s.filt[0] = m->v.imu_omega;  /* the mode starts settled on the initial rate */
     m->s.filt[1] = 0.0;
     m->s.filt_time = m->start_time;
-    preview = m->s;
-    take_sample(&m->v, &preview, m->start_time);
-    for (i = 0; i < 4; i++) m->s.out[i] = preview.out[i];
+    take_sample(&m->v, &m->s, m->start_time);
+    m->s.next_k = 1;
     return fmi2OK;
 }
 
@@ -195,7 +198,7 @@ fmi2Status model_step(ModelInstance *m, fmi2Real t, fmi2Real h)
     const double Ts = p->sample_period, eps = 1e-7 * Ts;
     if (check(m) != fmi2OK) return fmi2Error;
     /* samples this step would take, counted before any is: beyond the bound nothing runs */
-    const double due = (t + h - eps - m->start_time) / Ts - (double)s->next_k;
+    const double due = (t + h + eps - m->start_time) / Ts - (double)s->next_k;
     if (!(due <= MAX_SAMPLES_PER_STEP)) {
         fmu_log(m, fmi2Error, "Sensors: step %g s needs %.3g samples of sample_period %g s, more "
                 "than the maximum %d per fmi2DoStep", h, due, Ts, MAX_SAMPLES_PER_STEP);
@@ -203,7 +206,7 @@ fmi2Status model_step(ModelInstance *m, fmi2Real t, fmi2Real h)
     }
     for (;;) {
         const double ts = m->start_time + (double)s->next_k * Ts;
-        if (!(ts < t + h - eps)) break;
+        if (!(ts <= t + h + eps)) break;
         take_sample(p, s, ts);
         s->next_k++;
     }
