@@ -3,8 +3,12 @@
 ``tests/data/old_log_json.mcap`` was written by the JSON-encoding writer of the previous
 version (JSON messages with a JSON Schema per channel) for
 ``tests/data/old_log_scenario.yaml``. Its messages are decoded here independently (the
-``mcap`` reader and ``json``), and the same scenario run today must give the same values bit
-for bit: the dynamics did not change, only the encoding.
+``mcap`` reader and ``json``), and the same scenario run today must give the same signals,
+time stamps, units and descriptions. The values are the same bit for bit where the model did
+not change since: the scenario's outputs everywhere, and every signal at t0. The Sensors FMU
+now commits its sample 0 instead of taking it again at the first step (the reading at t1 no
+longer repeats the noise of t0), so from t1 on the noisy readings, and the closed loop they
+feed, are another draw of the same model.
 """
 
 from __future__ import annotations
@@ -50,8 +54,11 @@ def test_old_and_new_logs_of_one_scenario_hold_the_same_values(tmp_path):
     simulate(DATA / "old_log_scenario.yaml", log=new_path, record=False)
     new = read_log(new_path)
     assert set(new.signals) == set(old.signals)
+    unchanged = {"scenario.x_ref", "scenario.push_force", "plant.push_force", "controller.x_ref"}
     for name, sig in old.signals.items():
-        assert new[name].values.tobytes() == sig.values.tobytes(), name
+        if name in unchanged:
+            assert new[name].values.tobytes() == sig.values.tobytes(), name
+        assert new[name].values[:1].tobytes() == sig.values[:1].tobytes(), name
         assert new[name].t.tobytes() == sig.t.tobytes()
         assert new[name].unit == sig.unit and new[name].description == sig.description
     assert new.metadata["parameters"] == old.metadata["parameters"]
