@@ -14,6 +14,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from ..requirements.operators import operator  # noqa: E402
+
 _DPI = 90
 _MAX_POINTS = 6000   # decimation for drawing only; the worst point is drawn exactly
 
@@ -41,27 +43,9 @@ def requirement_figure(result, *, signal_unit_label: str | None = None) -> str |
     td, yd, refd, lod, hid = _decimate(t, y, ref, lo, hi)
     fig, ax = plt.subplots(figsize=(8.0, 3.0))
     unit = result.unit or ""
-    if result.check == "no_event":
-        ax.step(td, yd, where="post", color="C0", label=result.signal)
-        ax.set_ylim(-0.1, 1.1)
-        ax.set_ylabel(f"{result.signal} (0/1)")
-    else:
-        name = f"|{result.signal}|" if plot.get("abs") else result.signal
-        if lod is not None and hid is not None:
-            lo_f = np.where(np.isfinite(lod), lod, np.nan)
-            hi_f = np.where(np.isfinite(hid), hid, np.nan)
-            if np.isfinite(lo_f).any() and np.isfinite(hi_f).any():
-                ax.fill_between(td, lo_f, hi_f, color="C2", alpha=0.18, lw=0,
-                                label="accepted (tolerance tube)")
-            for edge in (lo_f, hi_f):
-                if np.isfinite(edge).any():
-                    ax.plot(td, edge, color="C2", lw=0.8)
-        if refd is not None:
-            ax.plot(td, refd, color="C1", lw=1.0, ls="--", label=result.reference)
-        ax.plot(td, yd, color="C0", lw=1.0, label=name)
-        ax.set_ylabel(f"{name} [{unit}]")
-        if "deadline" in plot:
-            ax.axvline(plot["deadline"], color="0.4", ls=":", lw=1, label="deadline")
+    data = dict(plot, t=td, y=yd, reference=refd, lower=lod, upper=hid)
+    # the operator draws its own figure (a Boolean's steps, a settling deadline, a tube)
+    operator(result.check).plot(ax, data, result)
     if result.worst_time is not None:
         i = int(np.argmin(np.abs(np.asarray(t) - result.worst_time)))
         ax.plot([t[i]], [y[i]], "o", ms=7, mfc="none",

@@ -22,10 +22,12 @@ from .loader import RequirementFile, load_requirement_file, requirement_file_fro
 from .digest import log_content_sha256, sha256_of
 from .runs import FileOutcome, RunOutcome, SearchOutcome, run_file
 
+from .operators import OPERATORS
+
 #: the operators with units (a Signal, bounds as quantities, bare numbers in the signal's
 #: unit: see verifier.check), loaded on use (verifier.check imports this package); the
 #: operators on plain arrays are in .checks
-_UNIT_AWARE = ("tracks", "always", "never", "settles", "eventually", "no_event")
+_UNIT_AWARE = tuple(n for op in OPERATORS.values() for n in op.unit_api())
 
 
 def __getattr__(name):
@@ -36,8 +38,8 @@ def __getattr__(name):
 
 __all__ = ["load_requirement_file", "requirement_file_from_text", "verify_file",
            "evaluate_log", "RequirementFile", "RequirementResult", "FileOutcome",
-           "RunOutcome", "SearchOutcome", "CheckResult", "tracks", "always", "never",
-           "settles", "eventually", "no_event", "evaluate_requirement", "run_file"]
+           "RunOutcome", "SearchOutcome", "CheckResult", *_UNIT_AWARE,
+           "evaluate_requirement", "run_file"]
 
 
 def evaluate_log(rf: RequirementFile, log: str | Path) -> FileOutcome:

@@ -43,6 +43,7 @@ import numpy as np
 
 from ..units import ureg
 from ..yamlfile import Node
+from .operators import operator
 from .distributions import SAMPLERS, Distribution, parse_distribution, unit_samples
 from .statistics import clopper_pearson, margin_percentiles, rank_correlations
 
@@ -469,13 +470,14 @@ def summarise(out: CampaignOutcome, rf) -> None:
         ok = sum(1 for r in res if r is not None and r.passed)
         ranked = sorted(range(len(idx)), key=lambda k: (
             -math.inf if margins[k] is None else margins[k], idx[k]))
-        if req.check == "no_event":   # no margin: the worst are the failures
+        boolean = operator(req.check).boolean
+        if boolean:   # no margin: the worst are the failures
             ranked = [k for k in ranked if res[k] is None or not res[k].passed]
         worst = [{"index": idx[k], "margin": _num(margins[k]),
                   "passed": bool(res[k] is not None and res[k].passed),
                   "values": out.values[idx[k]], "log": runs[k].log}
                  for k in ranked[:WORST_LISTED]]
-        if req.check == "no_event":   # no margin: rank against passing
+        if boolean:   # no margin: rank against passing
             passes = [1.0 if r is not None and r.passed else 0.0 for r in res]
             sens = rank_correlations(columns, passes) if 0 < ok < len(res) else []
         else:
@@ -484,7 +486,7 @@ def summarise(out: CampaignOutcome, rf) -> None:
         out.requirements.append(RequirementStats(
             id=req.id, unit=req.unit, samples=len(res), passed=ok,
             interval=clopper_pearson(ok, len(res), c.confidence),
-            percentiles=margin_percentiles(margins) if req.check != "no_event" else {},
+            percentiles=margin_percentiles(margins) if not boolean else {},
             sensitivity=sens, worst=worst))
     # the file: a sample passes when every requirement does; ranking against pass/fail
     passes = [1.0 if r.passed else 0.0 for r in runs]

@@ -2,7 +2,7 @@
 
 Signals arrive in the unit of their source (the FMU's declared unit, a CSV's declared
 unit); each is converted to the unit the requirement was bound to, the operator of
-:mod:`verifier.requirements.checks` runs, and the margin is expressed in the requirement's
+:mod:`verifier.requirements.operators` runs, and the margin is expressed in the requirement's
 own unit (the unit its tolerance or bound was written in: cm, deg, rpm).
 """
 
@@ -14,8 +14,8 @@ from typing import Any
 import numpy as np
 
 from ..units import ureg
-from . import checks
 from .loader import Requirement, RequirementFile
+from .operators import Unavailable, operator
 
 
 @dataclass
@@ -59,7 +59,7 @@ def _num(x):
     return x if np.isfinite(x) else None
 
 
-def _values_in(signal, unit: str) -> np.ndarray:
+def values_in(signal, unit: str) -> np.ndarray:
     """The signal's values in ``unit`` (pint text; '' = dimensionless)."""
     values = np.asarray(signal.values, dtype=float)
     src = getattr(signal, "unit", "") or ""
@@ -69,6 +69,9 @@ def _values_in(signal, unit: str) -> np.ndarray:
     scale = ureg.Quantity(1.0, fmi_unit_to_pint(src) or "dimensionless").to(
         unit or "dimensionless").magnitude
     return values * scale
+
+
+_values_in = values_in   # older name
 
 
 def _norm(u: str) -> str:
@@ -97,31 +100,12 @@ def evaluate_requirement(req: Requirement, signals: dict, events=(), *, start: f
     t = np.asarray(sig.t, dtype=float)
     y = _values_in(sig, req.signal_unit)
     window = dict(start=t_from, stop=t_until)
-    if req.check == "tracks":
-        ref = signals.get(req.reference)
-        if ref is None:
-            return RequirementResult(**base, passed=False, margin=None, worst_time=None,
-                                     message=f"signal '{req.reference}' is not in the run's data")
-        r = _values_in(ref, req.signal_unit)
-        res = checks.tracks(t, y, np.asarray(ref.t, float), r, tolerance=p["tolerance"],
-                            lag=p["lag"], **window)
-    elif req.check == "baseline":
-        res = _baseline_check(req, t, y, window)
-    elif req.check == "no_event":
-        name = req.signal.rpartition(".")[2]
-        res = checks.no_event(t, np.asarray(sig.values), events=events, name=name, **window)
-    else:
-        bound = {k: p[k] for k in ("below", "above", "target", "band") if k in p}
-        if req.check == "always":
-            res = checks.always(t, y, absolute=p["abs"], **bound, **window)
-        elif req.check == "never":
-            res = checks.never(t, y, absolute=p["abs"], **bound, **window)
-        elif req.check == "settles":
-            res = checks.settles(t, y, within=p["within"], hold=p.get("hold"),
-                                 absolute=p["abs"], **bound, **window)
-        else:
-            res = checks.eventually(t, y, within=p["within"], hold=p.get("hold", 0.0),
-                                    absolute=p["abs"], **bound, **window)
+    op = operator(req.check)
+    try:
+        res = op.evaluate(req, t, y, sig, signals, events, window)
+    except Unavailable as exc:
+        return RequirementResult(**base, passed=False, margin=None, worst_time=None,
+                                 message=str(exc))
     passed, margin = res.passed, req.margin_in_unit(res.margin)
     message = _message(req, res)
     if margin is not None and not np.isfinite(margin):
@@ -137,7 +121,7 @@ def evaluate_requirement(req: Requirement, signals: dict, events=(), *, start: f
         why = f" ({status})" if status and status != "ok" else ""
         if margin is None and res.details.get("partial_margin") is not None:
             margin = req.margin_in_unit(res.details["partial_margin"])
-        if req.check != "no_event" or res.passed:
+        if not op.boolean or res.passed:
             before = "" if margin is None else (
                 f"; on the data before: margin {margin:+.4g} {req.unit}"
                 + ("" if res.worst_time is None else f" at t = {res.worst_time:.3f} s"))
@@ -158,74 +142,18 @@ def evaluate_requirement(req: Requirement, signals: dict, events=(), *, start: f
                              details=details)
 
 
-_BASELINES: dict[tuple, dict] = {}
-
-
-def _baseline_check(req: Requirement, t, y, window) -> checks.CheckResult:
-    """The run's signal against the baseline log's (:func:`verifier.compare.compare_signal`),
-    both in the requirement's signal unit, on the requirement's window."""
-    from pathlib import Path
-
-    from ..compare import compare_signal
-    from ..log import read_log
-    from ..log.data import Signal
-
-    path = req.params["log"]
-    key = (path, Path(path).stat().st_mtime_ns)
-    if key not in _BASELINES:
-        _BASELINES.clear()
-        _BASELINES[key] = read_log(path).signals
-    b = _BASELINES[key][req.signal]
-    bv = _values_in(b, req.signal_unit)
-    keep = (t >= window["start"] - 1e-9) & (t <= window["stop"] + 1e-9)
-    bkeep = (b.t >= window["start"] - 1e-9) & (b.t <= window["stop"] + 1e-9)
-    c = compare_signal(req.signal, Signal(b.t[bkeep], bv[bkeep], req.signal_unit),
-                       Signal(t[keep], y[keep], req.signal_unit),
-                       abs_tol=req.params.get("abs_tol", 0.0), rel_tol=req.params["rel_tol"],
-                       time_tol=req.params["time_tol"])
-    plot = {}
-    if c.plot:
-        plot = {"t": c.plot["t"], "y": c.plot["y"], "reference": c.plot["baseline"],
-                "lower": c.plot["lower"], "upper": c.plot["upper"]}
-    return checks.CheckResult(c.passed, c.margin, c.worst_time, c.message, plot,
-                              {"max_distance": c.max_difference})
-
-
 def _message(req: Requirement, res) -> str:
     """The operator's finding in the requirement's own unit."""
-    u = req.unit
-    at = "" if res.worst_time is None else f" at t = {res.worst_time:.3f} s"
-    d = res.details
-    if res.margin is None or req.check == "no_event":
+    if res.margin is None:
         return res.message
-    if req.check == "baseline":
-        dist = req.margin_in_unit(d["max_distance"])
-        return (f"largest difference to the baseline {dist:.4g} {u}{at}; "
-                + res.message.partition("; ")[2] if "; " in res.message else res.message)
-    if req.check == "tracks":
-        dist = req.margin_in_unit(d["max_distance"])
-        return (f"largest distance to the reference delayed by 0..{req.raw['lag']}: "
-                f"{dist:.4g} {u}{at} (tolerance {req.raw['tolerance']})")
-    what = f"|{req.signal}|" if req.params.get("abs") else req.signal
-    bound = ", ".join(f"{k} {req.raw[k]}" for k in ("below", "above", "target", "band")
-                      if k in req.raw)
-    if req.check in ("always", "never"):
-        worst = req.margin_in_unit(d["worst_value"])
-        return f"worst {what} = {worst:.4g} {u}{at} ({req.check} {bound})"
-    m = req.margin_in_unit(res.margin)
-    st = d.get("settling_time")
-    if res.passed:
-        return (f"{what} inside ({bound}) from t = {d['entry_time']:.3f} s "
-                f"(settling time {st:.3f} s, allowed {req.raw['within']}); closest to the edge"
-                f"{at}")
-    return (f"{what} does not settle ({bound}) within {req.raw['within']}: best attempt from "
-            f"t = {d['entry_time']:.3f} s leaves the band by {-m:.4g} {u}{at}")
+    return operator(req.check).message(req, res)
 
 
 def _plot_in_unit(plot: dict, req: Requirement) -> dict:
     out: dict[str, Any] = {}
+    boolean = operator(req.check).boolean
     for key, value in plot.items():
-        if key in ("y", "reference", "lower", "upper") and req.check != "no_event":
+        if key in ("y", "reference", "lower", "upper") and not boolean:
             out[key] = req.value_in_unit(np.asarray(value, dtype=float))
         else:
             out[key] = value

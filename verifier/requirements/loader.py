@@ -11,20 +11,9 @@ bounds, which only the FMUs (or the log) know:
    (did-you-mean on a miss) and converts bounds and tolerances to the signal's unit; a
    quantity of the wrong dimension (``10 cm`` against ``plant.theta``) is an error there.
 
-Format (see ``requirements/*.yaml`` for complete files)::
-
-    id: sine_tracking
-    title: Sine setpoint tracking
-    source: paper §II
-    scenario: {duration: 30 s, setpoint: {kind: sine, amplitude: 0.5 m, period: 15 s}}
-    requirements:
-      - id: track
-        text: follows the setpoint within ±10 cm with a time tolerance of 1 s
-        source: paper §II
-        tracks: {signal: plant.x_t, reference: scenario.x_ref, tolerance: 10 cm, lag: 1 s}
-      - id: wheel-speed
-        text: wheel speed at the gearbox output never exceeds 110 rpm
-        always: {signal: plant.gearbox_speed_rpm, abs: true, below: 110 rpm}
+The format is described by ``schema.json`` (generated from the operator registry,
+:mod:`verifier.requirements.operators`, whose docstring has an example file);
+``requirements/*.yaml`` are complete files.
 """
 
 from __future__ import annotations
@@ -43,21 +32,15 @@ from ..errors import InputError
 from ..scenario import SETPOINT_KINDS, STATE_UNITS, Scenario, parse_scenario
 from ..units import UnitParseError, parse_quantity, ureg
 from ..yamlfile import Node, load_yaml_text, read_text_file
-from .schema import CHECKS, precheck_requirements, validate
+from .operators import CHECKS, operator
+from .schema import precheck_requirements, validate
 from .signals import SignalCatalog, SignalInfo, fmi_unit_to_pint
 
 #: ``system:`` names of the project's own closed loops besides the default (PlantHiFi)
 NAMED_SYSTEMS = ("hifi",)
 
-#: check keys that are times (seconds) rather than values of the signal
-_TIME_KEYS = ("lag", "within", "hold", "from", "until")
-#: check keys that are values in the signal's unit
-_VALUE_KEYS = ("tolerance", "below", "above", "target", "band", "abs_tol")
-#: which key gives a requirement its display unit (for margins), by check
-_DISPLAY_KEY = {"tracks": ("tolerance",), "always": ("below", "above", "band"),
-                "never": ("above", "below"), "settles": ("band", "below", "above"),
-                "eventually": ("band", "below", "above"), "no_event": (),
-                "baseline": ("abs_tol",)}
+#: the window keys every check body may have (times, seconds)
+_WINDOW_KEYS = ("from", "until")
 
 
 @dataclass
@@ -384,13 +367,14 @@ def _time(node: Node, path: str, raw) -> float:
 def _requirement(node: Node, i: int, item: dict, scenario: Scenario) -> Requirement:
     path = f"requirements.{i}"
     check = next(k for k in item if k in CHECKS)
+    op = operator(check)
     body = item[check]
     cpath = f"{path}.{check}"
     params: dict[str, Any] = {}
-    for key in _TIME_KEYS:
+    for key in (*op.time_keys, *_WINDOW_KEYS):
         if key in body:
             params[key] = _time(node, f"{cpath}.{key}", body[key])
-    for key in _VALUE_KEYS:
+    for key in op.value_keys:
         if key in body:
             Quantity(body[key], f"{cpath}.{key}", node).check_value()
     # times against the run
@@ -406,7 +390,7 @@ def _requirement(node: Node, i: int, item: dict, scenario: Scenario) -> Requirem
     if stop <= start:
         raise node.error(f"{cpath}.until", f"window end {stop:g} s is not after its start "
                          f"{start:g} s")
-    for key in ("lag", "within", "hold"):
+    for key in op.time_keys:
         if key in params:
             if params[key] < 0:
                 raise node.error(f"{cpath}.{key}", f"{key} must not be negative, got "
@@ -414,10 +398,7 @@ def _requirement(node: Node, i: int, item: dict, scenario: Scenario) -> Requirem
             if params[key] > stop - start + 1e-9:
                 raise node.error(f"{cpath}.{key}", f"{key} {body[key]} is longer than the "
                                  f"window of the run ({stop - start:g} s)")
-    if check in ("settles", "eventually") and "hold" in params and \
-            params.get("within", 0) + params["hold"] > stop - start + 1e-9:
-        raise node.error(f"{cpath}.hold", f"within + hold ({params['within'] + params['hold']:g}"
-                         f" s) is longer than the window ({stop - start:g} s)")
+    op.validate(node, cpath, body, params, start, stop)
     if body.get("abs") and ("target" in body or "band" in body):
         raise node.error(f"{cpath}.abs", "'abs' applies to 'below'/'above' bounds, not to a "
                          "target band")
@@ -492,12 +473,8 @@ def _bind(node: Node, req: Requirement, catalog: SignalCatalog, scenario: Scenar
     shown = req.path.rpartition(".")[0]   # requirements.<i>
     for j, name in enumerate(req.show):
         catalog.lookup(name, lambda msg, j=j: node.error(f"{shown}.show.{j}", msg))
-    if req.check == "no_event":
-        if info.type == "Real":
-            raise node.error(f"{req.path}.signal", f"no_event needs a Boolean signal; "
-                             f"'{req.signal}' is Real (use 'never' with a bound)")
-    elif info.type == "Boolean":
-        raise node.error(f"{req.path}.signal", f"'{req.signal}' is Boolean: use 'no_event'")
+    op = operator(req.check)
+    op.check_signal(node, req, info)
     unit = info.unit
     req.signal_info = info
     req.signal_unit = unit
@@ -509,7 +486,7 @@ def _bind(node: Node, req: Requirement, catalog: SignalCatalog, scenario: Scenar
                              "different dimensions")
         req.params["reference_unit"] = rinfo.unit
     what = f"{req.signal} [{unit or '1'}]"
-    for key in _VALUE_KEYS:
+    for key in op.value_keys:
         if key in req.raw:
             req.params[key] = Quantity(req.raw[key], f"{req.path}.{key}", node).to(unit or "", what)
     for key in ("tolerance", "band"):
@@ -519,14 +496,14 @@ def _bind(node: Node, req: Requirement, catalog: SignalCatalog, scenario: Scenar
     if req.raw.get("abs") and "below" in req.params and req.params["below"] < 0:
         raise node.error(f"{req.path}.below", "a bound on |signal| below a negative value "
                          "can never hold")
-    if "below" in req.params and "above" in req.params and req.check != "never" and \
+    if "below" in req.params and "above" in req.params and op.two_sided and \
             req.params["above"] > req.params["below"]:
         raise node.error(f"{req.path}.above", f"empty region: above {req.raw['above']} is "
                          f"greater than below {req.raw['below']}")
     req.params["abs"] = bool(req.raw.get("abs", False))
-    req.unit = next((Quantity(req.raw[k], "", node).unit for k in _DISPLAY_KEY[req.check]
+    req.unit = next((Quantity(req.raw[k], "", node).unit for k in op.display_keys
                      if k in req.raw), "")
-    if not req.unit and req.check != "no_event":
+    if not req.unit and not op.boolean:
         req.unit = unit
 
 

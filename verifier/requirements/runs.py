@@ -31,6 +31,7 @@ from ..errors import InputError, ToolError
 from .digest import log_content_sha256, sha256_of, write_sha256sums  # noqa: F401
 from .evaluate import RequirementResult, evaluate_requirement
 from .loader import RequirementFile, load_requirement_file, sweep_points
+from .operators import operator
 
 
 @dataclass
@@ -450,7 +451,7 @@ def trace_signals(rf: RequirementFile) -> tuple[str, ...]:
     """Signals kept (decimated) from sweep points for the report's overlay plot."""
     out: list[str] = []
     for r in rf.requirements:
-        if r.check == "no_event":
+        if operator(r.check).boolean:
             continue  # a Boolean overlay says nothing the table does not
         for name in (r.signal, r.reference):
             if name and name not in out:

@@ -18,8 +18,7 @@ from jsonschema.exceptions import best_match
 from ..scenario import did_you_mean
 from ..yamlfile import Node
 
-#: the check operators a requirement can name (one per requirement)
-CHECKS = ("tracks", "always", "never", "settles", "eventually", "no_event")
+from .operators import CHECKS  # noqa: E402,F401  (the keys a requirement can name)
 
 
 @lru_cache(maxsize=1)

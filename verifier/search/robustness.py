@@ -5,19 +5,19 @@ requirements needs one number, and 1.2 cm of tracking margin against 54 rpm of s
 says nothing until each is divided by what the requirement allows:
 
 ==========================  ===========================================================
-check                       scale of the margin
+check                       scale of the margin (the operator's ``scale_keys``)
 ==========================  ===========================================================
-``tracks``                  ``tolerance``
+a tracking requirement      its ``tolerance``
 target band                 ``band``
 ``below`` / ``above``       ``|bound|`` (110 rpm for ``|speed| below 110 rpm``);
                             half the width when both are given
-``no_event``                none: +1 when it holds, -1 when it fails
+a Boolean requirement       none: +1 when it holds, -1 when it fails
 ==========================  ===========================================================
 
 A normalised margin of 0.1 means the signal came within 10 % of the tolerance of the
 violation; negative means violated. A bound of zero has no scale: the margin is then taken
 in the requirement's unit as is. A failure without a margin (the run stopped before the end
-of the window, a non-finite value) counts as -1, a passing no_event as +1 (it never limits
+of the window, a non-finite value) counts as -1, a passing Boolean one as +1 (it never limits
 the minimum of requirements that have margins, which are at most 1).
 
 A capability search (``search:``) is normalised by its required minimum:
@@ -32,28 +32,25 @@ from ..units import parse_quantity
 
 #: normalised margin of a requirement that fails without a measured margin
 FAILED = -1.0
-#: normalised margin of a Boolean requirement (no_event) that holds
+#: normalised margin of a Boolean requirement that holds
 HOLDS = 1.0
 
 
 def requirement_scale(req) -> float | None:
     """Tolerance of ``req`` (a bound :class:`~verifier.requirements.loader.Requirement`) in
-    its display unit, or None when it has none (no_event, a zero bound)."""
+    its display unit, or None when it has none (a Boolean requirement, a zero bound)."""
+    from ..requirements.operators import operator
     raw = req.raw
-    if req.check == "no_event":
+    op = operator(req.check)
+    keys = op.scale_keys(raw)
+    if keys is None:
         return None
-    if req.check == "tracks":
-        keys = ["tolerance"]
-    elif "band" in raw:
-        keys = ["band"]
-    else:
-        keys = [k for k in ("below", "above") if k in raw]
     try:
         values = [parse_quantity(raw[k], req.unit) for k in keys] \
             if req.unit not in ("", "1") else [_plain(raw[k]) for k in keys]
     except Exception:   # a unit pint cannot convert back (none of the shipped files)
         return None
-    if len(values) == 2 and req.check != "never":
+    if len(values) == 2 and op.two_sided:
         scale = abs(values[0] - values[1]) / 2.0
     else:
         scale = abs(values[0])
@@ -68,8 +65,6 @@ def _plain(text) -> float:
 def normalised(req, result) -> float:
     """Normalised margin of one :class:`RequirementResult` of ``req``."""
     if result.margin is None:
-        if req.check == "no_event" and result.passed:
-            return HOLDS
         return FAILED if not result.passed else HOLDS
     scale = requirement_scale(req)
     value = float(result.margin) / scale if scale else float(result.margin)
