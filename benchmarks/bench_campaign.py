@@ -68,7 +68,9 @@ def main(argv=None) -> int:
 
     from verifier.executor import Executor
     from verifier.requirements.loader import load_requirement_file
-    from verifier.requirements.runs import _worker, resolve_system
+    from verifier.requirements.runs import resolve_system
+    from verifier.requirements.tasks import RunTask
+    from verifier.requirements.tasks import run_task as _worker
     from verifier.requirements.signals import default_catalog
 
     tmp = Path(tempfile.mkdtemp(prefix="bench_campaign_"))
@@ -78,10 +80,9 @@ def main(argv=None) -> int:
     rf.bind(default_catalog(rf.system))
     ssp = resolve_system(rf)
     values = rf.campaign.sample_values(args.samples)
-    tasks = [((str(path), rf.text), f"sample-{i}", v, None, None, False, (), ssp,
-              rf.design)
+    tasks = [RunTask.of(rf, f"sample-{i}", v, file=str(path), keep_plots=False, ssp=ssp)
              for i, v in enumerate(values)]
-    warm = [((str(path), rf.text), "warm", values[0], None, None, False, (), ssp, rf.design)]
+    warm = [RunTask.of(rf, "warm", values[0], file=str(path), keep_plots=False, ssp=ssp)]
 
     def direct():
         for t in tasks:

@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from verifier.log.data import Event
 from verifier.requirements.checks import always, eventually, never, no_event, settles
 
 
@@ -98,5 +99,5 @@ def test_no_event():
     res = no_event(t, flag)
     assert not res.passed and res.worst_time == pytest.approx(2.5)
     assert no_event(t, np.zeros_like(t)).passed
-    res = no_event(t, np.zeros_like(t), events=[{"name": "fallen", "time": 1.25}])
+    res = no_event(t, np.zeros_like(t), events=[Event(1.25, "fallen")])
     assert not res.passed and res.worst_time == 1.25

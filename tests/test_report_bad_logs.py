@@ -4,7 +4,6 @@ sample never shows up as a made-up margin."""
 
 import json
 import math
-from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -14,7 +13,7 @@ from test_report_doctored_log import REQ, write_log
 from test_requirements_sweep_search import REQ as TILT, fake_simulate, stand_in  # noqa: F401
 from verifier.cli import main
 from verifier.log.data import Signal
-from verifier.requirements import runs
+from verifier.requirements import single_run
 
 
 @pytest.fixture
@@ -89,9 +88,9 @@ def test_non_finite_sample_fails_without_a_margin(tmp_path, stand_in, monkeypatc
         values = np.array(s.values, dtype=float)
         values[int(round(t_nan / scenario.step))] = math.nan   # the FMU returned NaN
         run.signals["plant.theta"] = Signal(s.t, values, s.unit)
-        return SimpleNamespace(signals=run.signals, status=run.status, events=run.events)
+        return run
 
-    monkeypatch.setattr(runs, "simulate_scenario", nan_run)
+    monkeypatch.setattr(single_run, "simulate_scenario", nan_run)
     path = tmp_path / "tilt.yaml"
     text = TILT[:TILT.index("sweep:")] + TILT[TILT.index("requirements:"):]
     path.write_text(text.replace("within: 2 s}", "within: 2 s}\n  - id: small\n"

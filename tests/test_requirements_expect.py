@@ -133,15 +133,16 @@ def test_a_mark_needs_its_reason(tmp_path, stand_in, capsys, mark, field, words)
 def test_a_tool_failure_is_never_excused(tmp_path, monkeypatch, capsys):
     """A file marked expect: fail whose run ends in fmi2Error: exit 2 and a JUnit <error>."""
     from test_requirements_sweep_search import CATALOG, fake_simulate
-    from verifier.requirements import runs
+    from verifier.log.data import Event
+    from verifier.requirements import runs, single_run
 
     def erroring(rf, scenario, log_path, ssp=None):
         run = fake_simulate(rf, scenario, log_path, ssp)
         run.status = "error"
-        run.events = [{"time": 1.0, "kind": "error", "message": "controller: fmi2Error"}]
+        run.events = [Event(1.0, "error", message="controller: fmi2Error")]
         return run
 
-    monkeypatch.setattr(runs, "simulate_scenario", erroring)
+    monkeypatch.setattr(single_run, "simulate_scenario", erroring)
     monkeypatch.setattr(runs, "resolve_system", lambda rf: "stand-in.ssp")
     monkeypatch.setattr("verifier.requirements.signals.default_catalog",
                         lambda system=None: CATALOG)

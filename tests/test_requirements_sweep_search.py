@@ -7,14 +7,14 @@ theta0 < THRESHOLD, and the vehicle falls (fallen at t = 0.5 s, run stops) other
 
 import json
 import math
-from types import SimpleNamespace
 
 import numpy as np
 import pytest
 from junitparser import JUnitXml
 
-from verifier.log.data import Signal
-from verifier.requirements import load_requirement_file, runs
+from verifier.log.data import Event, Signal
+from verifier.master.result import RunResult
+from verifier.requirements import load_requirement_file, runs, single_run
 from verifier.requirements.runs import run_file
 from verifier.requirements.signals import SignalCatalog, SignalInfo
 from verifier.report import write_file_reports
@@ -58,7 +58,7 @@ def fake_simulate(rf, scenario, log_path, ssp=None):
     if theta0 >= THRESHOLD:
         t = t[t <= 0.5 + 1e-12]
         theta = theta0 + 2.0 * t ** 2
-        events = [{"time": 0.5, "kind": "fallen"}]
+        events = [Event(0.5, "fallen")]
         status = "fallen"
     else:
         theta = theta0 * np.exp(-t / 0.4)
@@ -69,14 +69,24 @@ def fake_simulate(rf, scenario, log_path, ssp=None):
     if log_path:
         with open(log_path, "w") as f:   # stands for the MCAP file
             f.write(f"theta0={theta0!r}\n")
-    return SimpleNamespace(signals={"plant.theta": Signal(t, theta, "rad"),
-                                    "plant.fallen": Signal(t, fallen, "", type="Boolean")},
-                           status=status, events=events)
+    return stand_in_result(scenario, {"plant.theta": Signal(t, theta, "rad"),
+                                      "plant.fallen": Signal(t, fallen, "", type="Boolean")},
+                           status, events)
+
+
+def stand_in_result(scenario, signals, status, events) -> RunResult:
+    """What the master returns, for the stand-in's signals."""
+    t = next(iter(signals.values())).t
+    return RunResult(signals=signals, status=status, events=events, scheme="stand-in",
+                     order=[], step=scenario.step, start=scenario.start,
+                     end_time=float(t[-1]), steps=len(t) - 1)
 
 
 @pytest.fixture
 def stand_in(monkeypatch):
-    monkeypatch.setattr(runs, "simulate_scenario", fake_simulate)
+    """The stand-in replaces the closed loop of runs that the command line starts (a test
+    that calls run_file gives it as ``simulator=``)."""
+    monkeypatch.setattr(single_run, "simulate_scenario", fake_simulate)
     monkeypatch.setattr(runs, "resolve_system", lambda rf: "stand-in.ssp")
     monkeypatch.setattr("verifier.requirements.signals.default_catalog", lambda system=None: CATALOG)
 
@@ -112,7 +122,8 @@ def test_search_brackets_the_true_capability(tmp_path, stand_in, executor):
     path = tmp_path / "tilt.yaml"
     path.write_text(REQ, encoding="utf-8")
     rf = load_requirement_file(path).bind(CATALOG)
-    out = run_file(rf, tmp_path / "out", jobs=1, executor=executor, keep_logs="all")
+    out = run_file(rf, tmp_path / "out", jobs=1, executor=executor, keep_logs="all",
+                   simulator=fake_simulate)
     s = out.search
     found = math.radians(s.found)
     assert found < THRESHOLD <= math.radians(s.first_fail)
@@ -138,7 +149,8 @@ def test_search_is_independent_of_jobs(tmp_path, stand_in):
     searches = []
     for k, ex in enumerate((None, ReversedExecutor(1), ReversedExecutor(3))):
         rf = load_requirement_file(path).bind(CATALOG)
-        searches.append(run_file(rf, tmp_path / f"o{k}", jobs=1, executor=ex).search)
+        searches.append(run_file(rf, tmp_path / f"o{k}", jobs=1, executor=ex,
+                                 simulator=fake_simulate).search)
     assert searches[0].found == searches[1].found == searches[2].found
     assert searches[0].first_fail == searches[1].first_fail == searches[2].first_fail
     trials = [[e["value"] for e in s.evaluations] for s in searches]
@@ -153,7 +165,8 @@ def test_failing_minimum_and_reports(tmp_path, stand_in):
                     .replace("to: 30 deg, step: 10 deg", "to: 40 deg, step: 20 deg"),
                     encoding="utf-8")
     rf = load_requirement_file(path).bind(CATALOG)
-    out = run_file(rf, tmp_path / "out", jobs=1, executor=ReversedExecutor(2))
+    out = run_file(rf, tmp_path / "out", jobs=1, executor=ReversedExecutor(2),
+                   simulator=fake_simulate)
     assert not out.search.passed and not out.passed
     write_file_reports(out, tmp_path / "out")
     xml = JUnitXml.fromfile(str(tmp_path / "out" / "junit.xml"))
@@ -182,7 +195,7 @@ def test_input_error_in_a_worker_process_is_one_line_exit_2(tmp_path, monkeypatc
                              field="sweep")
         return fake_simulate(rf, scenario, log_path, ssp)
 
-    monkeypatch.setattr(runs, "simulate_scenario", failing)
+    monkeypatch.setattr(single_run, "simulate_scenario", failing)
     monkeypatch.setattr(runs, "resolve_system", lambda rf: "stand-in.ssp")
     monkeypatch.setattr("verifier.requirements.signals.default_catalog",
                         lambda system=None: CATALOG)
@@ -200,10 +213,10 @@ def test_an_fmu_error_in_a_run_is_a_tool_failure_exit_2(tmp_path, monkeypatch, c
         run = fake_simulate(rf, scenario, log_path, ssp)
         if scenario.initial_state.get("theta", 0) > 0.3:
             run.status = "error"
-            run.events = [{"time": 1.0, "kind": "error", "message": "controller: fmi2Error"}]
+            run.events = [Event(1.0, "error", message="controller: fmi2Error")]
         return run
 
-    monkeypatch.setattr(runs, "simulate_scenario", erroring)
+    monkeypatch.setattr(single_run, "simulate_scenario", erroring)
     monkeypatch.setattr(runs, "resolve_system", lambda rf: "stand-in.ssp")
     monkeypatch.setattr("verifier.requirements.signals.default_catalog",
                         lambda system=None: CATALOG)

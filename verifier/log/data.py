@@ -44,7 +44,7 @@ class Event:
     message: str = ""
 
     def as_dict(self) -> dict:
-        return {"t": self.time, "kind": self.kind, "component": self.component,
+        return {"time": self.time, "kind": self.kind, "component": self.component,
                 "message": self.message}
 
 

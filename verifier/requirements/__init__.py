@@ -50,10 +50,10 @@ def evaluate_log(rf: RequirementFile, log: str | Path) -> FileOutcome:
     rf.bind(rec.catalog, rec.parameters)
     results = evaluate_signals(rf, rf.scenario, rec.signals, rec.events, rec.status)
     ends = [float(s.t[-1]) for s in rec.signals.values() if len(s.t)]
-    from .runs import _event_dicts
     nominal = RunOutcome(name="log", values={}, status=rec.status, results=results,
-                         log=str(log), log_digest=log_content_sha256(log), end_time=max(ends, default=None),
-                         events=_event_dicts(rec.events), metadata_issues=rec.issues,
+                         log=str(log), log_digest=log_content_sha256(log),
+                         end_time=max(ends, default=None),
+                         events=list(rec.events), metadata_issues=rec.issues,
                          log_versions=dict(rec.metadata.get("versions") or {}))
     return FileOutcome(rf, nominal, [], None)
 

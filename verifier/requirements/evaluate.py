@@ -38,6 +38,7 @@ class RequirementResult:
     details: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict:
+        """The record as ``results.json`` holds it."""
         return {"id": self.id, "text": self.text, "source": self.source, "check": self.check,
                 "signal": self.signal, "reference": self.reference, "passed": self.passed,
                 "margin": _num(self.margin), "unit": self.unit,
@@ -46,6 +47,7 @@ class RequirementResult:
                                                for k, v in self.details.items()}}
 
     def margin_text(self) -> str:
+        """The margin with its unit (``+1.2 cm``), ``—`` when there is none."""
         if self.margin is None:
             return "—"
         return f"{self.margin:+.4g} {self.unit}".rstrip()

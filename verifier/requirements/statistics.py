@@ -33,6 +33,7 @@ class Interval:
     confidence: float
 
     def to_dict(self) -> dict:
+        """The record as ``results.json`` holds it."""
         est = self.estimate if math.isfinite(self.estimate) else None   # no samples
         return {"estimate": est, "low": self.low, "high": self.high,
                 "confidence": self.confidence}

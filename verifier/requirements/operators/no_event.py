@@ -10,17 +10,10 @@ from .base import (EDGE, SIGNAL, WINDOW, CheckOperator, CheckResult, empty, seco
                    signal_arrays, unit_result, window_mask)
 
 
-def _event_fields(e):
-    """(kind, time) of an event: a :class:`verifier.log.Event`, or a mapping with
-    ``kind``/``name`` and ``time``/``t`` (what older callers pass)."""
-    if isinstance(e, dict):
-        return e.get("name", e.get("kind")), e.get("time", e.get("t"))
-    return getattr(e, "kind", None), getattr(e, "time", None)
-
-
 def no_event(t, flag, *, events=(), name: str = "fallen", start=None, stop=None) -> CheckResult:
-    """A Boolean signal is never true in the window and no event called ``name`` was
-    recorded. No margin (a Boolean has none); the worst time is the first occurrence."""
+    """A Boolean signal is never true in the window and no event called ``name`` is in
+    ``events`` (:class:`verifier.log.Event` records, ``run.events``). No margin (a Boolean
+    has none); the worst time is the first occurrence."""
     t = np.asarray(t, dtype=float)
     flag = np.asarray(flag)
     mask = window_mask(t, start, stop)
@@ -29,8 +22,8 @@ def no_event(t, flag, *, events=(), name: str = "fallen", start=None, stop=None)
     tw, fw = t[mask], flag[mask].astype(float) != 0
     times = []
     for e in events:
-        kind, te = _event_fields(e)
-        if kind == name and te is not None and (start is None or te >= start - EDGE) \
+        te = e.time
+        if e.kind == name and te is not None and (start is None or te >= start - EDGE) \
                 and (stop is None or te <= stop + EDGE):
             times.append(float(te))
     if fw.any():
