@@ -18,101 +18,26 @@ The format is described by ``schema.json`` (generated from the operator registry
 
 from __future__ import annotations
 
-import copy
-import itertools
-import math
-import re
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-import pint
-
-from ..errors import InputError
-from ..scenario import SETPOINT_KINDS, STATE_UNITS, Scenario, parse_scenario
-from ..units import UnitParseError, parse_quantity, ureg
+from ..scenario import Scenario, parse_scenario
+from ..units import ureg
 from ..yamlfile import Node, load_yaml_text, read_text_file
 from .operators import CHECKS, operator
+from .overrides import vehicle_from_overrides
+from .quantities import Quantity, base_text, display_unit, has_unit, same_dim  # noqa: F401
 from .schema import precheck_requirements, validate
 from .signals import SignalCatalog, SignalInfo, fmi_unit_to_pint
+from .sweep import (Axis, Search, parameter_unit, parse_search, parse_sweep,  # noqa: F401
+                    scenario_with, sweep_points)
 
 #: ``system:`` names of the project's own closed loops besides the default (PlantHiFi)
 NAMED_SYSTEMS = ("hifi",)
 
 #: the window keys every check body may have (times, seconds)
 _WINDOW_KEYS = ("from", "until")
-
-
-@dataclass
-class Quantity:
-    """A quantity as written (``"10 cm"``) and where: converted on demand."""
-
-    text: Any
-    path: str
-    node: Node = field(repr=False, compare=False)
-
-    def to(self, unit: str, what: str = "") -> float:
-        try:
-            value = parse_quantity(self.text, unit)
-        except UnitParseError as exc:
-            msg = str(exc)
-            if what:
-                msg += f" for {what}"
-            raise self.node.error(self.path, msg) from None
-        if not math.isfinite(value):
-            raise self.node.error(self.path, f"must be finite, got {self.text!r}")
-        return value
-
-    @property
-    def unit(self) -> str:
-        """The unit as the user wrote it, short form (``cm``, ``deg``, ``rpm``)."""
-        return display_unit(self.text)
-
-    def check_value(self):
-        """Raise unless the text is a number, with a (known) unit or none: a bare number or
-        a dimensionless unit ('%') is the value of a dimensionless quantity; whether it fits
-        the signal or parameter is checked when its unit is known."""
-        if isinstance(self.text, bool):
-            raise self.node.error(self.path, f"expected a number, got {self.text!r}")
-        if isinstance(self.text, (int, float)):
-            if not math.isfinite(float(self.text)):
-                raise self.node.error(self.path, f"must be finite, got {self.text!r}")
-            return
-        if not re.match(r"^\s*[-+]?(\d|\.\d)", str(self.text)):
-            raise self.node.error(self.path, f"not a quantity: '{self.text}' (write a number "
-                                  "with its unit, e.g. '10 cm', or a bare number)")
-        try:
-            q = ureg.Quantity(str(self.text).strip())
-        except Exception as exc:
-            raise self.node.error(self.path, _pint_message(self.text, exc)) from None
-        if not math.isfinite(float(getattr(q, "magnitude", q))):
-            raise self.node.error(self.path, f"must be finite, got {self.text!r}")
-
-    def check_quantity(self):
-        """Raise unless the text is a number with a (known) unit."""
-        if not re.match(r"^\s*[-+]?(\d|\.\d)", str(self.text)):
-            raise self.node.error(self.path, f"not a quantity: '{self.text}' (write a number "
-                                  "with its unit, e.g. '10 cm')")
-        try:
-            q = ureg.Quantity(str(self.text).strip())
-        except Exception as exc:
-            raise self.node.error(self.path, _pint_message(self.text, exc)) from None
-        if not isinstance(q, pint.Quantity) or q.unitless:
-            raise self.node.error(self.path, f"missing unit in '{self.text}' (e.g. '10 cm')")
-        if not math.isfinite(q.magnitude):
-            raise self.node.error(self.path, f"must be finite, got {self.text!r}")
-
-
-def _pint_message(text, exc) -> str:
-    if isinstance(exc, pint.errors.UndefinedUnitError):
-        return f"unknown unit in '{text}': {exc}"
-    return f"not a quantity: '{text}' (write e.g. '10 cm')"
-
-
-def display_unit(text) -> str:
-    q = ureg.Quantity(str(text).strip())
-    unit = f"{q.units:~}"
-    return unit.replace(" / ", "/").replace(" * ", "*").replace(" ** ", "^") or "1"
 
 
 @dataclass
@@ -148,32 +73,6 @@ class Requirement:
     def value_in_unit(self, value_si: float) -> float:
         """A value of the signal (SI) in the requirement's unit (for plots)."""
         return self.margin_in_unit(value_si)
-
-
-@dataclass
-class Axis:
-    """One swept scenario parameter: dotted ``path`` in the scenario block, values as
-    quantity text in the unit the file used (``"5 deg"``) and in SI."""
-
-    path: str
-    texts: list[Any]
-    values: list[float]
-    unit: str
-
-
-@dataclass
-class Search:
-    parameter: str
-    low: float
-    high: float
-    resolution: float
-    minimum: float
-    unit: str                    #: display unit (from 'minimum')
-    unit_text: str               #: unit used to write trial values back into the scenario
-    requirements: list[str] | None
-    text: str
-    source: str
-    line: int | None
 
 
 @dataclass
@@ -215,6 +114,7 @@ class RequirementFile:
         return Path(self.path).stem
 
     def signals(self) -> list[str]:
+        """The signals and references the requirements name, each once, in file order."""
         out = []
         for r in self.requirements:
             for name in (r.signal, r.reference):
@@ -258,6 +158,8 @@ def load_requirement_file(path: str | Path) -> RequirementFile:
 
 
 def requirement_file_from_text(text: str, file: str = "<requirements>") -> RequirementFile:
+    """Load and check the requirement file ``text`` (stage 1); ``file`` names it in errors
+    and is where relative paths (system, vehicle, baseline log) are resolved from."""
     node = load_yaml_text(text, file)
     precheck_requirements(node)
     # the scenario parser's messages (with did-you-mean) are more precise than the schema's
@@ -272,9 +174,9 @@ def requirement_file_from_text(text: str, file: str = "<requirements>") -> Requi
     reqs = [_requirement(node, i, item, scenario) for i, item in enumerate(doc["requirements"])]
     if "baseline" in doc:
         reqs += _baseline(node, doc["baseline"], file, doc)
-    sweep = _sweep(node, doc.get("sweep"), scenario) if "sweep" in doc else []
+    sweep = parse_sweep(node, doc.get("sweep"), scenario) if "sweep" in doc else []
     ids = [r.id for r in reqs]
-    search = _search(node, doc["search"], scenario, ids) if "search" in doc else None
+    search = parse_search(node, doc["search"], scenario, ids) if "search" in doc else None
     csv = _csv(node, doc["csv"]) if "csv" in doc else None
     falsify = None
     if "falsify" in doc:
@@ -297,7 +199,7 @@ def requirement_file_from_text(text: str, file: str = "<requirements>") -> Requi
             raise node.error("vehicle", f"vehicle file not found: {p}")
         vehicle = str(p)
     if vehicle is not None:
-        _check_vehicle(node, vehicle)
+        vehicle_from_overrides(vehicle, node)   # every override checked at load
     design = doc.get("design")
     if design is not None:
         from ..design.inputs import design_inputs_from_mapping
@@ -324,40 +226,6 @@ def _expectation(node: Node, path: str, item: dict) -> str | None:
     if "reason" in item and "expect" not in item:
         raise node.error(at("reason"), "'reason' is given without 'expect: fail'")
     return str(item["reason"]).strip() if "expect" in item else None
-
-
-def _check_vehicle(node: Node, vehicle):
-    vehicle_from_overrides(vehicle, node)
-
-
-def vehicle_from_overrides(vehicle, node: Node | None = None):
-    """A :class:`verifier.vehicle.Vehicle` from a path or an override mapping of the nominal
-    vehicle file (sections as in ``verifier/data/vehicle.yaml``)."""
-    from importlib import resources
-
-    from ..vehicle import DEFAULT_VEHICLE, load_vehicle, vehicle_from_node
-    if vehicle is None:
-        return load_vehicle()
-    if isinstance(vehicle, str):
-        return load_vehicle(vehicle)
-    base_text = resources.files("verifier").joinpath("data", DEFAULT_VEHICLE).read_text("utf-8")
-    base = load_yaml_text(base_text, f"<builtin {DEFAULT_VEHICLE}>")
-    merged = copy.deepcopy(base.value)
-    lines = {}
-    for section, entries in vehicle.items():
-        if not isinstance(entries, dict) or section not in merged:
-            merged[section] = entries
-        else:
-            merged[section].update(entries)
-    if node is not None:
-        lines = {k[len("vehicle."):]: v for k, v in node.lines.items() if k.startswith("vehicle.")}
-        lines[""] = node.line("vehicle")
-    try:
-        return vehicle_from_node(Node(merged, node.file if node else "<vehicle>", lines))
-    except InputError as exc:
-        if node is not None:
-            exc.field = f"vehicle.{exc.field}" if exc.field else "vehicle"
-        raise
 
 
 def _time(node: Node, path: str, raw) -> float:
@@ -441,7 +309,7 @@ def _baseline(node: Node, block: dict, file: str, doc: dict) -> list[Requirement
         if isinstance(tol, dict):
             if name in tol:
                 raw["abs_tol"] = tol[name]
-        elif tol is not None and _same_dim(_base_text(tol) if _has_unit(tol) else "",
+        elif tol is not None and same_dim(base_text(tol) if has_unit(tol) else "",
                                            fmi_unit_to_pint(base.signals[name].unit)):
             raw["abs_tol"] = tol
         for key in ("abs_tol",):
@@ -459,14 +327,6 @@ def _baseline(node: Node, block: dict, file: str, doc: dict) -> list[Requirement
     return out
 
 
-def _has_unit(text) -> bool:
-    try:
-        q = ureg.Quantity(str(text).strip())
-    except Exception:
-        return False
-    return isinstance(q, pint.Quantity) and not q.unitless
-
-
 def _bind(node: Node, req: Requirement, catalog: SignalCatalog, scenario: Scenario):
     err = lambda sub: (lambda msg: node.error(f"{req.path}.{sub}", msg))  # noqa: E731
     info = catalog.lookup(req.signal, err("signal"))
@@ -480,7 +340,7 @@ def _bind(node: Node, req: Requirement, catalog: SignalCatalog, scenario: Scenar
     req.signal_unit = unit
     if req.reference is not None:
         rinfo = catalog.lookup(req.reference, err("reference"))
-        if not _same_dim(rinfo.unit, unit):
+        if not same_dim(rinfo.unit, unit):
             raise node.error(f"{req.path}.reference", f"reference '{req.reference}' is in "
                              f"{rinfo.unit or '1'}, signal '{req.signal}' in {unit or '1'}: "
                              "different dimensions")
@@ -507,184 +367,6 @@ def _bind(node: Node, req: Requirement, catalog: SignalCatalog, scenario: Scenar
         req.unit = unit
 
 
-def _same_dim(a: str, b: str) -> bool:
-    return ureg.parse_units(a or "").dimensionality == ureg.parse_units(b or "").dimensionality
-
-
-# --------------------------------------------------------------------------------------
-# sweep and search
-
-
-def parameter_unit(node: Node, path: str, parameter: str, scenario: Scenario) -> str | None:
-    """SI unit of a sweepable scenario path; ``None`` for an integer (seed)."""
-    head, _, rest = parameter.partition(".")
-    if head == "initial_state" and rest in STATE_UNITS:
-        return STATE_UNITS[rest]
-    if head == "push" and rest in ("time", "force", "duration"):
-        if scenario.push is None:
-            raise node.error(path, f"'{parameter}' needs a 'push' block in the scenario")
-        return {"time": "s", "force": "N", "duration": "s"}[rest]
-    if head == "setpoint":
-        spec = SETPOINT_KINDS.get(scenario.setpoint.kind, {})
-        if rest in spec:
-            return spec[rest][0]
-        raise node.error(path, f"setpoint kind '{scenario.setpoint.kind}' has no '{rest}' "
-                         f"(one of {', '.join(spec) or 'none'})")
-    if head == "seed" and not rest:
-        return None
-    if head == "parameters" and "." in rest:
-        return ""   # unit checked by the master against the FMU
-    if head in ("duration", "step") and not rest:
-        return "s"
-    raise node.error(path, f"cannot sweep '{parameter}': use initial_state.<x_t|theta|x_t_dot|"
-                     "theta_dot>, push.<time|force|duration>, setpoint.<parameter>, seed or "
-                     "parameters.<component.variable>")
-
-
-def _sweep(node: Node, block: dict, scenario: Scenario) -> list[Axis]:
-    axes = []
-    for key, spec in block.items():
-        path = f"sweep.{key}"
-        unit = parameter_unit(node, path, key, scenario)
-        if unit is None:  # seed: integers
-            vals = _int_range(node, path, spec) if isinstance(spec, dict) else spec
-            if not all(isinstance(v, int) and not isinstance(v, bool) and v >= 0 for v in vals):
-                raise node.error(path, "seeds are non-negative integers")
-            axes.append(Axis(key, list(vals), [float(v) for v in vals], ""))
-            continue
-        if isinstance(spec, list):
-            texts, values = [], []
-            for j, raw in enumerate(spec):
-                q = Quantity(raw, f"{path}.{j}", node)
-                if unit == "":
-                    # an FMU parameter: its unit is checked by the master (a bare number
-                    # for a dimensionless one)
-                    q.check_value()
-                    values.append(float(ureg.Quantity(raw).to_base_units().magnitude)
-                                  if isinstance(raw, str) else float(raw))
-                else:
-                    values.append(q.to(unit))
-                texts.append(raw)
-            shown = display_unit(spec[0])
-        else:
-            qs = {k: Quantity(spec[k], f"{path}.{k}", node) for k in ("from", "to", "step")}
-            shown = qs["from"].unit
-            target = unit or _base_text(spec["from"])
-            a, b, h = (qs[k].to(target) for k in ("from", "to", "step"))
-            if h <= 0:
-                raise node.error(f"{path}.step", "step must be positive")
-            if b < a:
-                raise node.error(f"{path}.to", "'to' is below 'from'")
-            n = int(math.floor((b - a) / h + 1e-9))
-            if n > 1000:
-                raise node.error(f"{path}.step", f"{n + 1} points: too many (at most 1001)")
-            scale = ureg.Quantity(1.0, shown).to(target).magnitude
-            values = [a + k * h for k in range(n + 1)]
-            if all(isinstance(spec[k], (int, float)) for k in ("from", "to", "step")):
-                texts = [float(f"{v:.12g}") for v in values]   # dimensionless: bare numbers
-            else:
-                texts = [f"{v / scale:.12g} {shown}" for v in values]
-        axes.append(Axis(key, texts, values, shown))
-    _check_points(node, axes)
-    return axes
-
-
-def _int_range(node: Node, path: str, spec: dict) -> list[int]:
-    """Integers of a ``{from, to, step}`` seed range, each key checked with its line."""
-    vals = {}
-    for k in ("from", "to", "step"):
-        v = spec.get(k)
-        if isinstance(v, str):
-            try:
-                v = int(v.strip())
-            except ValueError:
-                pass
-        if isinstance(v, bool) or not isinstance(v, int):
-            raise node.error(f"{path}.{k}", f"'{k}' of a seed range is an integer, got "
-                             f"{_short(spec.get(k))}")
-        vals[k] = v
-    if vals["step"] <= 0:
-        raise node.error(f"{path}.step", "step must be positive")
-    if vals["to"] < vals["from"]:
-        raise node.error(f"{path}.to", "'to' is below 'from'")
-    n = (vals["to"] - vals["from"]) // vals["step"] + 1
-    if n > 1001:
-        raise node.error(f"{path}.step", f"{n} points: too many (at most 1001)")
-    return list(range(vals["from"], vals["to"] + 1, vals["step"]))
-
-
-def _short(value) -> str:
-    import reprlib
-    return reprlib.repr(value)
-
-
-def _check_points(node: Node, axes: list[Axis]):
-    """Every sweep point parses before any run starts: each value of each axis (the others
-    at their first value, so the message names the axis and the point), then every
-    combination (values that are valid alone can clash, e.g. push time and duration)."""
-    first = {a.path: a.texts[0] for a in axes}
-    for a in axes:
-        for j, text in enumerate(a.texts):
-            try:
-                scenario_with(node, {**first, a.path: text})
-            except InputError as exc:
-                where = f"sweep.{a.path}.{j}" if f"sweep.{a.path}.{j}" in node.lines \
-                    else f"sweep.{a.path}"
-                raise node.error(where, f"sweep point {a.path} = {text}: "
-                                 f"{exc.message}") from None
-    if len(axes) > 1:
-        for point in sweep_points(axes):
-            try:
-                scenario_with(node, point)
-            except InputError as exc:
-                shown = ", ".join(f"{k} = {v}" for k, v in point.items())
-                raise node.error("sweep", f"sweep point {shown}: {exc.message}") from None
-
-
-def _base_text(raw) -> str:
-    return str(ureg.Quantity(str(raw)).to_base_units().units)
-
-
-def sweep_points(axes: list[Axis]) -> list[dict[str, Any]]:
-    """Cartesian grid of the axes: list of ``{path: quantity text}``."""
-    return [dict(zip((a.path for a in axes), combo))
-            for combo in itertools.product(*(a.texts for a in axes))]
-
-
-def _search(node: Node, block: dict, scenario: Scenario, ids: list[str]) -> Search:
-    param = block["parameter"]
-    unit = parameter_unit(node, "search.parameter", param, scenario)
-    if unit is None:
-        raise node.error("search.parameter", "cannot search over the seed")
-    qs = {k: Quantity(block[k], f"search.{k}", node) for k in ("from", "to", "resolution",
-                                                               "minimum")}
-    target = unit or _base_text(block["minimum"])
-    low, high, res, minimum = (qs[k].to(target) for k in ("from", "to", "resolution", "minimum"))
-    if high <= low:
-        raise node.error("search.to", "'to' must be above 'from'")
-    if res <= 0:
-        raise node.error("search.resolution", "resolution must be positive")
-    if res > high - low:
-        raise node.error("search.resolution", "resolution is wider than the search range")
-    if not low <= minimum <= high:
-        raise node.error("search.minimum", f"minimum {block['minimum']} is outside the search "
-                         f"range [{block['from']}, {block['to']}]")
-    subset = block.get("requirements")
-    if subset is not None:
-        for j, rid in enumerate(subset):
-            if rid not in ids:
-                from ..scenario import did_you_mean
-                raise node.error(f"search.requirements.{j}", f"unknown requirement id "
-                                 f"'{rid}'{did_you_mean(rid, ids)}")
-    shown = qs["minimum"].unit
-    # every trial value must parse in the scenario
-    scenario_with(node, {param: block["to"]})
-    return Search(parameter=param, low=low, high=high, resolution=res, minimum=minimum,
-                  unit=shown, unit_text=shown, requirements=subset,
-                  text=block.get("text", ""), source=block.get("source", ""),
-                  line=node.line("search"))
-
-
 def _csv(node: Node, block: dict) -> CsvLayout:
     def column(path, name, spec):
         col, unit = (name, spec) if isinstance(spec, str) else (spec.get("column", name),
@@ -707,28 +389,3 @@ def _csv(node: Node, block: dict) -> CsvLayout:
     return CsvLayout(tcol, tunit, cols, block.get("delimiter", ","))
 
 
-def scenario_with(node: Node, values: dict[str, Any], text: str | None = None) -> Scenario:
-    """Re-parse the scenario block of ``node`` with dotted-path replacements, so a swept
-    value goes through the same unit and range checks as a value written in the file."""
-    doc = copy.deepcopy(node.value)
-    block = doc.setdefault("scenario", {})
-    for path, value in values.items():
-        head, _, rest = path.partition(".")
-        if head == "parameters":
-            block.setdefault("parameters", {})[rest] = value
-        elif rest:
-            sub = block.setdefault(head, {})
-            if head == "setpoint" and not isinstance(sub, dict):
-                raise node.error("scenario.setpoint", "a constant setpoint written as a bare "
-                                 "quantity cannot be swept: write {kind: constant, value: ...}")
-            sub[rest] = value
-        else:
-            block[head] = value
-    scenario = parse_scenario(Node(doc, node.file, node.lines), "scenario")
-    if values and text is not None:
-        # the run's own scenario goes into its log, not the file's nominal one
-        import yaml
-        changes = ", ".join(f"{k} = {v}" for k, v in values.items())
-        text = (f"# {node.file} with {changes}\n"
-                + yaml.safe_dump(doc, sort_keys=False, allow_unicode=True))
-    return replace(scenario, text=text)
