@@ -212,22 +212,31 @@ def _parse(node, path, spec, unit, nominal) -> Distribution:
         if key not in body:
             raise node.error(dpath, f"{kind} needs '{key}'")
     if kind == "integers":
-        lo, hi = body["low"], body["high"]
-        for key, v in (("low", lo), ("high", hi)):
-            if isinstance(v, bool) or not isinstance(v, int):
-                raise node.error(f"{dpath}.{key}", f"expected an integer, got {v!r}")
-        if unit not in (None, ""):
-            raise node.error(dpath, f"integers are for integer paths (seed); this value is in "
-                             f"{unit}: use uniform")
-        if hi < lo:
-            raise node.error(f"{dpath}.high", f"high {hi} is below low {lo}")
-        if unit is None and lo < 0:
-            raise node.error(f"{dpath}.low", "seeds are non-negative integers")
-        return Distribution(path, kind, None, nominal, low=int(lo), high=int(hi),
-                            params={"low": lo, "high": hi})
+        return _integers(node, path, dpath, body, unit, nominal)
     if unit is None:
         raise node.error(dpath, f"'{path}' takes integers: use integers or choice")
+    return _continuous(node, path, dpath, kind, body, unit, nominal)
 
+
+def _integers(node, path, dpath, body, unit, nominal) -> Distribution:
+    """``integers: {low, high}`` (a seed, or another integer path)."""
+    lo, hi = body["low"], body["high"]
+    for key, v in (("low", lo), ("high", hi)):
+        if isinstance(v, bool) or not isinstance(v, int):
+            raise node.error(f"{dpath}.{key}", f"expected an integer, got {v!r}")
+    if unit not in (None, ""):
+        raise node.error(dpath, f"integers are for integer paths (seed); this value is in "
+                         f"{unit}: use uniform")
+    if hi < lo:
+        raise node.error(f"{dpath}.high", f"high {hi} is below low {lo}")
+    if unit is None and lo < 0:
+        raise node.error(f"{dpath}.low", "seeds are non-negative integers")
+    return Distribution(path, "integers", None, nominal, low=int(lo), high=int(hi),
+                        params={"low": lo, "high": hi})
+
+
+def _continuous(node, path, dpath, kind, body, unit, nominal) -> Distribution:
+    """A distribution of a value with a unit (every kind but integers and choice)."""
     def val(key, default=None):
         if key not in body:
             if default is None:
