@@ -50,6 +50,7 @@ requirements:
 """
 
 
+@pytest.mark.slow
 def test_external_cluster_localcluster_and_one_job_give_the_same_results(tmp_path, monkeypatch):
     # the reports' wall-clock record fixed by the reproducible-builds convention
     monkeypatch.setenv("SOURCE_DATE_EPOCH", "1700000000")
@@ -94,6 +95,7 @@ def die_once(arg):
     return item * item
 
 
+@pytest.mark.slow
 def test_a_dead_worker_costs_only_its_batch_which_is_retried(tmp_path):
     marker = str(tmp_path / "died")
     items = [(i, marker) for i in range(8)]
@@ -104,6 +106,7 @@ def test_a_dead_worker_costs_only_its_batch_which_is_retried(tmp_path):
 
 
 @pytest.mark.parametrize("jobs", ["1", "2"])
+@pytest.mark.slow
 def test_ctrl_c_writes_a_valid_report_marked_incomplete(tmp_path, jobs):
     """Ctrl-C at a terminal: SIGINT to the whole process group (the workers of the
     LocalCluster too), after a few samples finished."""

@@ -234,6 +234,7 @@ def test_universal_macho_layout():
 
 
 @needs_zig
+@pytest.mark.slow
 def test_archive_holds_a_binary_per_platform(cross):
     _, files, _ = cross
     assert sorted(n for n in files if n.startswith("binaries/")) == [
@@ -242,6 +243,7 @@ def test_archive_holds_a_binary_per_platform(cross):
 
 
 @needs_zig
+@pytest.mark.slow
 def test_win64_binary_is_a_pe32plus_dll_exporting_the_cs_api(cross):
     _, files, _ = cross
     data = files["binaries/win64/Scenario.dll"]
@@ -256,6 +258,7 @@ def test_win64_binary_is_a_pe32plus_dll_exporting_the_cs_api(cross):
 
 
 @needs_zig
+@pytest.mark.slow
 def test_darwin64_binary_is_a_universal_dylib_exporting_the_cs_api(cross):
     _, files, _ = cross
     data = files["binaries/darwin64/Scenario.dylib"]
@@ -280,12 +283,14 @@ def test_darwin64_binary_is_a_universal_dylib_exporting_the_cs_api(cross):
 
 
 @needs_zig
+@pytest.mark.slow
 def test_multi_platform_fmu_validates(cross):
     path, _, _ = cross
     assert validate_fmu(str(path)) == []
 
 
 @needs_zig
+@pytest.mark.slow
 def test_linux64_binary_of_the_multi_platform_fmu_simulates(cross):
     path, files, out = cross
     host_only = build_fmus(out_dir=out / "host", models=["Scenario"])["Scenario"]
@@ -301,6 +306,7 @@ def test_linux64_binary_of_the_multi_platform_fmu_simulates(cross):
 
 
 @needs_zig
+@pytest.mark.slow
 def test_a_non_host_linux64_is_cross_compiled_and_simulates(monkeypatch, tmp_path):
     """On a Mac the linux64 binary comes from zig; pretend to be one, then load it here."""
     for module in ("verifier.fmubuild.compiler", "verifier.fmubuild.builder"):
@@ -320,6 +326,7 @@ def test_a_non_host_linux64_is_cross_compiled_and_simulates(monkeypatch, tmp_pat
 
 
 @needs_zig
+@pytest.mark.slow
 def test_multi_platform_rebuild_is_byte_identical(cross):
     path, _, out = cross
     again = build_fmus(out_dir=out / "b", models=["Scenario"], platforms="win64,darwin64,linux64")
@@ -327,6 +334,7 @@ def test_multi_platform_rebuild_is_byte_identical(cross):
 
 
 @needs_zig
+@pytest.mark.slow
 def test_plant_hifi_cross_binaries_use_only_the_system_runtime(tmp_path):
     """PlantHiFi's maths (exp, tanh, memcpy) links against the platform's own C runtime."""
     path = build_fmus(out_dir=tmp_path, models=["PlantHiFi"], platforms="all")["PlantHiFi"]

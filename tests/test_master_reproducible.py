@@ -27,6 +27,7 @@ def _wallclock_span(data: bytes) -> tuple[int, int]:
     return start, data.index(b"elapsed_s", start) + 60
 
 
+@pytest.mark.slow
 def test_two_processes_write_identical_logs(tmp_path):
     cache = tmp_path / "cache"
     procs = []

@@ -14,6 +14,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
 from mcap.reader import make_reader
 
 from verifier.requirements.digest import CONTENT_LABEL, log_content_sha256, sha256_of
@@ -57,6 +58,7 @@ def _without_wallclock(path: Path) -> str:
     return hashlib.sha256(data[:start] + data[start + length:]).hexdigest()
 
 
+@pytest.mark.slow
 def test_two_runs_give_byte_identical_reports(tmp_path):
     req = tmp_path / "rerun.yaml"
     req.write_text(REQ, encoding="utf-8")

@@ -95,6 +95,7 @@ def test_not_falsified_where_no_counterexample_exists(toy_dir, capsys):
     assert res["passed"] is True
 
 
+@pytest.mark.slow
 def test_same_seed_same_result_for_any_number_of_workers(toy_dir, capsys):
     results = []
     for jobs in ("1", "2"):
@@ -106,6 +107,7 @@ def test_same_seed_same_result_for_any_number_of_workers(toy_dir, capsys):
     assert results[0] == results[1]
 
 
+@pytest.mark.slow
 def test_falsify_on_an_external_dask_cluster_gives_the_result_of_one_job(toy_dir, capsys):
     """The search runs on the campaigns' executor: a real scheduler and worker process
     started here on localhost give the same falsification as the runs in this process."""

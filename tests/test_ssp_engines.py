@@ -102,6 +102,7 @@ def _read_ecos_csv(path: Path) -> tuple[list[str], np.ndarray]:
     return header, np.array([[num(x) for x in r] for r in rows[1:]])
 
 
+@pytest.mark.slow
 def test_ecos_runs_the_exported_ssp_like_our_jacobi(tmp_path):
     exe = _ecos_binary(tmp_path)
     scenario = scenario_from_text(LQG)

@@ -1,6 +1,7 @@
 """Generate ``schema.json`` from ``schema_base.json`` and the operator registry.
 
-The hand-written base holds everything but the check operators; each operator of
+The hand-written base holds everything but the check operators and the master's schemes
+(:data:`verifier.scenario.SCHEMES`); each operator of
 :mod:`verifier.requirements.operators` adds its body's schema fragment (and the ``$defs``
 it refers to), so an operator is described in its own module only. ``schema.json`` stays
 committed (editors point at it); a test fails when it is stale. Regenerate it with::
@@ -14,6 +15,7 @@ import json
 from importlib import resources
 from pathlib import Path
 
+from ..scenario import SCHEMES
 from .operators import OPERATORS
 
 #: the command that regenerates the committed file (named by the staleness test)
@@ -46,6 +48,8 @@ def generate() -> dict:
             defs[name] = fragment
         if not op.listed:   # a top-level block (baseline:) in its place of the base
             doc["properties"][op.name] = op.schema()
+    # the master's schemes, so that the schema never lags behind what the master runs
+    defs["scenario"]["properties"]["scheme"]["enum"] = list(SCHEMES)
     return doc
 
 
@@ -55,6 +59,7 @@ def render() -> str:
 
 
 def path() -> Path:
+    """Where the committed ``schema.json`` is."""
     return Path(__file__).with_name("schema.json")
 
 

@@ -222,6 +222,7 @@ def on_partial_data(res: CheckResult, why: str) -> CheckResult:
 
 
 def empty(name: str, start, stop) -> CheckResult:
+    """The failure of ``name`` when no sample lies in the window."""
     return CheckResult(False, None, None,
                        f"{name}: no sample of the signal in the window [{start}, {stop}] s")
 
@@ -279,11 +280,13 @@ def bound_text(req) -> str:
 
 
 def signal_text(req) -> str:
+    """The signal as the requirement bounds it (``|plant.theta|`` with ``abs: true``)."""
     return f"|{req.signal}|" if req.params.get("abs") else req.signal
 
 
-#: the schema of a bound body, shared by the bound operators
 def bound_properties(extra: dict | None = None) -> dict:
+    """The schema properties of a bound body (signal, abs, below, above, target, band),
+    ``extra`` keys, then the window."""
     props = {"signal": SIGNAL, "abs": {"type": "boolean"}, "below": VALUE, "above": VALUE,
              "target": VALUE, "band": VALUE}
     props.update(extra or {})

@@ -118,6 +118,7 @@ SETTLE_DESCRIPTION = ("Within 'within' of the window start the signal enters the
 
 
 def settle_defs() -> dict:
+    """The ``$defs`` entry ``settle`` (the body of settles and eventually)."""
     return {"settle": {"description": SETTLE_DESCRIPTION, "type": "object",
                        "additionalProperties": False, "required": ["signal", "within"],
                        "anyOf": BOUND_ANY_OF,

@@ -1,0 +1,118 @@
+"""Conventions of the code base (in the style of python-control's kwargs_test.py): small
+modules and functions, a docstring on every public function, every master scheme in the
+requirement schema. Known exceptions are listed with the issue item that removes them; a
+list that names something already fixed fails too, so the lists only shrink."""
+
+import ast
+import importlib
+import inspect
+import json
+import pkgutil
+from pathlib import Path
+
+import verifier
+from verifier.requirements import schema_gen
+from verifier.scenario import SCHEMES
+
+ROOT = Path(verifier.__file__).resolve().parent
+MAX_MODULE_LINES = 500
+MAX_FUNCTION_LINES = 80
+
+#: modules over the limit, each with the issue item whose owner reshapes it
+LONG_MODULES = {
+    "system/ssp_read.py": "system area; issue 14 item 3 (one variable-info record)",
+}
+#: functions over the limit (module:function), each with the issue item whose owner
+#: reshapes it
+LONG_FUNCTIONS = {
+    "log/reader.py:read_log": "log area; issue 14 item 6 (one versioned run manifest)",
+    "master/checks.py:collect_parameters": "master area; issue 14 items 3 and 5",
+    "master/run.py:simulate": "master area; issue 14 item 1 (a Scheme object)",
+    "report/html.py:file_html": "report area; issue 14 item 4 (renderers take the results "
+                                "data)",
+    "scenario.py:parse_scenario": "scenario; issue 14 item 5 (step and duration checked once)",
+}
+#: public functions without a docstring, by module (to be written by each area's owner,
+#: issue 14 item 7); a module's count may only go down
+UNDOCUMENTED = {
+    "verifier.cli": 2, "verifier.commands.build": 2, "verifier.commands.check": 2,
+    "verifier.commands.compare": 2, "verifier.commands.design": 3,
+    "verifier.commands.export": 2, "verifier.commands.falsify": 2,
+    "verifier.commands.plot": 2, "verifier.commands.simulate": 3,
+    "verifier.commands.tune": 2, "verifier.crash": 1, "verifier.design.inputs": 1,
+    "verifier.executor": 2, "verifier.fmubuild.benchmark": 1, "verifier.fmubuild.builder": 1,
+    "verifier.fmubuild.header": 1, "verifier.fmubuild.spec": 4, "verifier.log.data": 1,
+    "verifier.log.mcap_file": 5, "verifier.log.writer": 2, "verifier.master.checks": 1,
+    "verifier.master.fmu": 6, "verifier.master.observers": 11, "verifier.master.plan": 2,
+    "verifier.report.campaign": 4, "verifier.report.falsification": 2,
+    "verifier.report.html": 2, "verifier.report.junit": 2, "verifier.report.markdown": 3,
+    "verifier.report.results": 2, "verifier.report.runinfo": 1,
+    "verifier.requirements.logs": 1, "verifier.requirements.signals": 2,
+    "verifier.scenario": 1, "verifier.search.falsify": 3, "verifier.search.optimizers": 2,
+    "verifier.search.space": 2, "verifier.search.tune": 2, "verifier.units": 1,
+    "verifier.vehicle": 2, "verifier.yamlfile": 1,
+}
+
+
+def _modules():
+    return sorted(p for p in ROOT.rglob("*.py"))
+
+
+def _sizes():
+    long_modules, long_functions = {}, {}
+    for path in _modules():
+        rel = path.relative_to(ROOT).as_posix()
+        text = path.read_text("utf-8")
+        n = len(text.splitlines())
+        if n > MAX_MODULE_LINES:
+            long_modules[rel] = n
+        for node in ast.walk(ast.parse(text)):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                length = node.end_lineno - node.lineno + 1
+                if length > MAX_FUNCTION_LINES:
+                    long_functions[f"{rel}:{node.name}"] = length
+    return long_modules, long_functions
+
+
+def test_no_module_over_500_lines_and_no_function_over_80():
+    long_modules, long_functions = _sizes()
+    assert set(long_modules) <= set(LONG_MODULES), (
+        f"modules over {MAX_MODULE_LINES} lines: split them into modules named for what they "
+        f"do: { {k: v for k, v in long_modules.items() if k not in LONG_MODULES} }")
+    assert set(long_functions) <= set(LONG_FUNCTIONS), (
+        f"functions over {MAX_FUNCTION_LINES} lines: "
+        f"{ {k: v for k, v in long_functions.items() if k not in LONG_FUNCTIONS} }")
+    fixed = (set(LONG_MODULES) - set(long_modules)) | (set(LONG_FUNCTIONS) - set(long_functions))
+    assert not fixed, f"fixed: remove them from the known exceptions: {sorted(fixed)}"
+
+
+def _undocumented() -> dict[str, list[str]]:
+    """Public functions and methods defined in each module without a docstring (a method
+    inherits its base class's, as inspect.getdoc finds it)."""
+    out: dict[str, list[str]] = {}
+    for info in pkgutil.walk_packages(verifier.__path__, "verifier."):
+        mod = importlib.import_module(info.name)
+        for attr, obj in vars(mod).items():
+            if attr.startswith("_") or getattr(obj, "__module__", None) != info.name:
+                continue
+            if inspect.isfunction(obj) and not inspect.getdoc(obj):
+                out.setdefault(info.name, []).append(attr)
+            elif inspect.isclass(obj):
+                for name, f in vars(obj).items():
+                    if not name.startswith("_") and inspect.isfunction(f) \
+                            and not inspect.getdoc(getattr(obj, name)):
+                        out.setdefault(info.name, []).append(f"{attr}.{name}")
+    return out
+
+
+def test_every_public_function_has_a_docstring():
+    missing = _undocumented()
+    worse = {m: names for m, names in missing.items() if len(names) > UNDOCUMENTED.get(m, 0)}
+    assert not worse, f"public functions without a docstring: {worse}"
+    better = {m: n for m, n in UNDOCUMENTED.items() if len(missing.get(m, ())) < n}
+    assert not better, f"documented: lower the known counts to {better}"
+
+
+def test_every_master_scheme_is_in_the_schema():
+    doc = json.loads(schema_gen.path().read_text("utf-8"))
+    assert doc["$defs"]["scenario"]["properties"]["scheme"]["enum"] == list(SCHEMES)
