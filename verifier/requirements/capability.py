@@ -39,8 +39,8 @@ def run_search(rf: RequirementFile, runs_dir: Path, *, executor,
     ``keep_logs`` says. ``simulator`` as :class:`~verifier.requirements.tasks.RunTask`'s."""
     s = rf.search
     assert s is not None
-    from ..units import ureg
-    scale = ureg.Quantity(1.0, s.unit_text).to_base_units().magnitude \
+    from ..units import convert, ureg
+    scale = convert(1.0, s.unit_text, str(ureg.Quantity(1.0, s.unit_text).to_base_units().units)) \
         if s.unit_text not in ("", "1") else 1.0
     # SI -> the unit the file used, for texts and reports
     to_unit = (lambda x: x / scale)

@@ -13,7 +13,8 @@ from typing import Any
 
 import numpy as np
 
-from ..units import ureg
+from ..master.status import RunStatus
+from ..units import convert
 from .loader import Requirement, RequirementFile
 from .operators import Unavailable, operator
 
@@ -67,10 +68,7 @@ def values_in(signal, unit: str) -> np.ndarray:
     src = getattr(signal, "unit", "") or ""
     if _norm(src) == _norm(unit):
         return values
-    from .signals import fmi_unit_to_pint
-    scale = ureg.Quantity(1.0, fmi_unit_to_pint(src) or "dimensionless").to(
-        unit or "dimensionless").magnitude
-    return values * scale
+    return values * convert(1.0, src, unit)
 
 
 _values_in = values_in   # older name
@@ -81,7 +79,8 @@ def _norm(u: str) -> str:
 
 
 def evaluate_requirement(req: Requirement, signals: dict, events=(), *, start: float,
-                         stop: float, step: float, status: str = "ok") -> RequirementResult:
+                         stop: float, step: float, status: str = RunStatus.OK
+                         ) -> RequirementResult:
     """Run the requirement's operator on ``signals`` (name -> object with ``t``, ``values``,
     ``unit``). ``start``/``stop`` [s] are the run's; a run that ended before the end of the
     window (the robot fell, an FMU failed) fails the requirement with no margin."""
@@ -89,7 +88,7 @@ def evaluate_requirement(req: Requirement, signals: dict, events=(), *, start: f
     t_from = p.get("from", start)
     t_until = p.get("until", stop)
     sig = signals.get(req.signal)
-    if status == "terminated" and "until" not in p and sig is not None and len(sig.t):
+    if status == RunStatus.TERMINATED and "until" not in p and sig is not None and len(sig.t):
         # a component ended the simulation (fmi2Terminated): the run's end is the data's end,
         # so the default window closes there; an explicit `until` beyond it still fails
         t_until = min(t_until, float(sig.t[-1]))
@@ -120,7 +119,7 @@ def evaluate_requirement(req: Requirement, signals: dict, events=(), *, start: f
     t_end = float(t[-1]) if len(t) else start
     if t_end < t_until - 0.5 * step:
         # the data stop short of the window: the requirement cannot be shown to hold there
-        why = f" ({status})" if status and status != "ok" else ""
+        why = f" ({status})" if status and status != RunStatus.OK else ""
         if margin is None and res.details.get("partial_margin") is not None:
             margin = req.margin_in_unit(res.details["partial_margin"])
         if not op.boolean or res.passed:

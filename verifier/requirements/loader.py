@@ -23,7 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from ..scenario import Scenario, parse_scenario
-from ..units import ureg
+from ..units import convert, ureg
 from ..yamlfile import Node, load_yaml_text, read_text_file
 from .operators import CHECKS, operator
 from .overrides import vehicle_from_overrides
@@ -67,8 +67,7 @@ class Requirement:
         """A margin in the signal's SI unit expressed in the requirement's unit."""
         if margin_si is None or not self.unit or self.unit == "1":
             return margin_si
-        scale = ureg.Quantity(1.0, self.unit).to(self.signal_unit or "dimensionless").magnitude
-        return margin_si / scale
+        return margin_si / convert(1.0, self.unit, self.signal_unit)
 
     def value_in_unit(self, value_si: float) -> float:
         """A value of the signal (SI) in the requirement's unit (for plots)."""

@@ -8,11 +8,12 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from ..log.data import Event
+from ..master.status import RunStatus
 from .evaluate import RequirementResult
 from .loader import RequirementFile
 
 #: run statuses that mean the tool failed (fmi2Error/fmi2Fatal, a master error)
-TOOL_FAILURES = ("error", "fatal")
+TOOL_FAILURES = tuple(s for s in RunStatus if s.tool_failure)
 
 
 def event_dict(event: Event) -> dict:

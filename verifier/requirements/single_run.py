@@ -12,6 +12,7 @@ from typing import Any, Callable
 import numpy as np
 
 from ..errors import InputError, ToolError
+from ..master.status import RunStatus
 from .digest import log_content_sha256
 from .evaluate import RequirementResult, evaluate_requirement, values_in
 from .loader import RequirementFile
@@ -174,10 +175,6 @@ def evaluate_signals(rf: RequirementFile, scenario, signals: dict, events, statu
     return results
 
 
-def _status_text(status) -> str:
-    return str(getattr(status, "value", status) or "ok")
-
-
 def run_point(rf: RequirementFile, name: str, values: dict, log_path: str | None, *,
               only=None, keep_plots=True, traces: tuple[str, ...] = (),
               ssp: str | None = None, simulator: Callable | None = None) -> RunOutcome:
@@ -197,7 +194,7 @@ def run_point(rf: RequirementFile, name: str, values: dict, log_path: str | None
         run = simulate(rf, scenario, log_path, ssp, varied=models)
     else:
         run = simulate(rf, scenario, log_path, ssp)
-    status = _status_text(run.status)
+    status = RunStatus(run.status)
     events = list(run.events)
     results = evaluate_signals(rf, scenario, run.signals, events, status, only, keep_plots)
     end = max((float(s.t[-1]) for s in run.signals.values() if len(s.t)), default=None)

@@ -12,7 +12,7 @@ from typing import Any
 
 from ..errors import InputError
 from ..scenario import SETPOINT_KINDS, STATE_UNITS, Scenario, parse_scenario
-from ..units import ureg
+from ..units import convert, ureg
 from ..yamlfile import Node
 from .quantities import Quantity, base_text, display_unit
 
@@ -108,7 +108,7 @@ def parse_sweep(node: Node, block: dict, scenario: Scenario) -> list[Axis]:
             n = int(math.floor((b - a) / h + 1e-9))
             if n > 1000:
                 raise node.error(f"{path}.step", f"{n + 1} points: too many (at most 1001)")
-            scale = ureg.Quantity(1.0, shown).to(target).magnitude
+            scale = convert(1.0, shown, target)
             values = [a + k * h for k in range(n + 1)]
             if all(isinstance(spec[k], (int, float)) for k in ("from", "to", "step")):
                 texts = [float(f"{v:.12g}") for v in values]   # dimensionless: bare numbers

@@ -15,8 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from ...units import ureg
-from ..signals import fmi_unit_to_pint
+from ...units import fmi_unit_to_pint, ureg
 from .extrema import range_extrema  # noqa: F401  (re-exported for the operators)
 
 #: tolerance on window edges: sample times are t0 + k*h in floating point

@@ -10,8 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...units import ureg
-from ..signals import fmi_unit_to_pint
+from ...units import convert
 from .base import (EDGE, QUANTITY, SIGNAL, VALUE, WINDOW, CheckOperator, CheckResult,
                    Unavailable, as_arrays, empty, in_unit, seconds, unit_result,
                    window_slice)
@@ -110,9 +109,7 @@ def tracks_with_units(*signals, tolerance, lag, start=None, stop=None, unit=None
     if len(signals) == 2:
         signal, reference = signals
         unit = getattr(signal, "unit", "") if unit is None else unit
-        r_unit = fmi_unit_to_pint(getattr(reference, "unit", "")) or "dimensionless"
-        scale = float(ureg.Quantity(1.0, r_unit).to(fmi_unit_to_pint(unit) or "dimensionless")
-                      .magnitude)
+        scale = float(convert(1.0, getattr(reference, "unit", ""), unit))
         t, y = np.asarray(signal.t, float), np.asarray(signal.values, float)
         t_ref, r = np.asarray(reference.t, float), np.asarray(reference.values, float) * scale
     elif len(signals) == 4:
