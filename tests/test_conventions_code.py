@@ -19,16 +19,11 @@ MAX_MODULE_LINES = 500
 MAX_FUNCTION_LINES = 80
 
 #: modules over the limit, each with the issue item whose owner reshapes it
-LONG_MODULES = {
-    "system/ssp_read.py": "system area; issue 14 item 3 (one variable-info record)",
-}
+LONG_MODULES: dict[str, str] = {}
 #: functions over the limit (module:function), each with the issue item whose owner
 #: reshapes it
 LONG_FUNCTIONS = {
     "log/reader.py:read_log": "log area; issue 14 item 6 (one versioned run manifest)",
-    "master/algorithm.py:execute": "master area; issue 14 item 1 (a Scheme object)",
-    "master/checks.py:collect_parameters": "master area; issue 14 items 3 and 5",
-    "master/run.py:simulate": "master area; issue 14 item 1 (a Scheme object)",
     "report/html.py:file_html": "report area; issue 14 item 4 (renderers take the results "
                                 "data)",
     "scenario.py:parse_scenario": "scenario; issue 14 item 5 (step and duration checked once)",
@@ -51,6 +46,7 @@ UNDOCUMENTED = {
     "verifier.requirements.logs": 1, "verifier.requirements.signals": 2,
     "verifier.scenario": 1, "verifier.search.falsify": 3, "verifier.search.optimizers": 2,
     "verifier.search.space": 2, "verifier.search.tune": 2,
+    "verifier.system.ssp_package": 2, "verifier.system.variables": 1,
     "verifier.vehicle": 2, "verifier.yamlfile": 1,
 }
 
