@@ -17,7 +17,8 @@ from pathlib import Path
 import pytest
 from mcap.reader import make_reader
 
-from verifier.requirements.digest import CONTENT_LABEL, log_content_sha256, sha256_of
+from verifier.report.results import CONTENT_LABEL
+from verifier.requirements.digest import log_content_sha256, sha256_of
 
 REQ = """id: rerun
 title: Rerun gives the same reports

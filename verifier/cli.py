@@ -28,6 +28,7 @@ SUBCOMMANDS = {
     "export": "Export signals of a log to CSV.",
     "falsify": "Search a file's 'falsify:' inputs for a run that violates a requirement.",
     "tune": "Tune design inputs for the largest smallest normalised margin over files.",
+    "report": "Render index.html, report.md and junit.xml again from a results.json.",
 }
 MAIN_JOB = "check"  # verify PATH... runs verifier.commands.check
 

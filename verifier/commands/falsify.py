@@ -48,7 +48,7 @@ def _positive(value, option):
 
 
 def run(args) -> int:
-    from ..report.falsification import write_falsification_reports, write_partial_falsification
+    from ..report import write_falsification_reports, write_partial_falsification
     from ..requirements.loader import load_requirement_file
     from ..requirements.runs import FileOutcome, resolve_system, run_points
     from ..requirements.signals import default_catalog

@@ -143,9 +143,14 @@ def _img(b64, alt) -> str:
     return "" if not b64 else f'<img alt="{_e(alt)}" src="data:image/png;base64,{b64}">'
 
 
-def _number(text) -> float:
-    from ..requirements.campaign import numeric
-    return numeric(text) if text is not None else float("nan")
+def _number(value) -> float:
+    """A sampled value as results.json holds it (``17``, ``'3'``, ``'0.51 kg'``: the number,
+    then the unit) as a number; a missing one is NaN."""
+    if value is None:
+        return float("nan")
+    if isinstance(value, (int, float)):
+        return float(value)
+    return float(str(value).split()[0])
 
 
 def histogram_figure(margins, rid: str, unit: str) -> str | None:
@@ -185,7 +190,7 @@ def scatter_figure(xs, margins, parameter: str, rid: str, unit: str) -> str | No
 def campaign_junit(suite, counts, classname: str, c: dict, *, time: float = 0.0) -> None:
     """Test cases of a campaign (the file's verdict and one per requirement), each with the
     statistics as properties, added to ``suite`` through the JUnit writer's own case maker."""
-    from .junit import _case
+    from .junit import _case   # junit.py calls this module: imported here against the cycle
 
     xfail = c.get("classification") == "xfail"
 

@@ -1,5 +1,6 @@
-"""Reports of ``verify falsify``: the file's four reports for the counterexample (or the run
-closest to one), plus the falsification statistics and the margin-against-simulations plot.
+"""The falsification sections of the reports of ``verify falsify`` (the file's reports of
+the counterexample, or of the run closest to one, carry them): the statistics and the
+margin-against-simulations plot, rendered from results.json's ``falsification`` object.
 
 ``results.json`` carries a top-level ``falsification`` object::
 
@@ -11,13 +12,8 @@ closest to one), plus the falsification statistics and the margin-against-simula
 from __future__ import annotations
 
 import html
-from pathlib import Path
 
 from . import plots
-from .html import file_html, write_html
-from .junit import write_junit
-from .markdown import file_markdown, write_markdown
-from .results import file_results, write_json
 
 
 def margin_figure(campaigns: list[dict]) -> str | None:
@@ -72,6 +68,7 @@ def _best_lines(f: dict) -> list[str]:
 
 
 def falsification_markdown(f: dict) -> str:
+    """The Markdown section of a ``falsification`` object."""
     camps = [f] + ([f["baseline"]] if f.get("baseline") else [])
     lines = ["## Falsification", "",
              f"**{f['verdict']}.**" + ("" if f["complete"] else
@@ -85,6 +82,7 @@ def falsification_markdown(f: dict) -> str:
 
 
 def falsification_html(f: dict) -> str:
+    """The HTML section of a ``falsification`` object."""
     camps = [f] + ([f["baseline"]] if f.get("baseline") else [])
     e = html.escape
     rows = "".join("<tr>" + "".join(f"<td>{e(x)}</td>" for x in r) + "</tr>"
@@ -96,30 +94,3 @@ def falsification_html(f: dict) -> str:
     return (f"<h2>Falsification</h2><p><b>{e(f['verdict'])}</b></p>{note}"
             f"<table><tr>{''.join(f'<th>{e(h)}</th>' for h in _HEAD)}</tr>{rows}</table>"
             + "".join(f"<p>{e(x)}</p>" for x in _best_lines(f)) + img)
-
-
-def write_falsification_reports(outcome, falsification: dict, out_dir: str | Path) -> dict:
-    """The four reports of the re-run of the best point (``outcome``: a FileOutcome), with
-    the ``falsification`` object added; returns the results."""
-    out = Path(out_dir)
-    res = file_results(outcome, mode="falsification")
-    res["falsification"] = falsification
-    write_json(out / "results.json", res)
-    write_markdown(out / "report.md", file_markdown(res) + "\n" + falsification_markdown(
-        falsification))
-    write_junit(out / "junit.xml", [res])
-    page = file_html(outcome, res)
-    write_html(out / "index.html", page.replace("</body></html>",
-                                                falsification_html(falsification)
-                                                + "</body></html>", 1))
-    return res
-
-
-def write_partial_falsification(rf, falsification: dict, out_dir: str | Path) -> None:
-    """After Ctrl-C: results.json and report.md with the trials that finished (no re-run)."""
-    out = Path(out_dir)
-    write_json(out / "results.json", {"schema": "balance-verifier/falsification/1",
-                                      "file": rf.path, "id": rf.id, "title": rf.title,
-                                      "complete": False, "falsification": falsification})
-    write_markdown(out / "report.md", f"# {rf.title}\n\n" + falsification_markdown(
-        falsification))

@@ -21,7 +21,8 @@ from __future__ import annotations
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
-from ..requirements.expect import XFAIL, XPASS
+from .campaign import campaign_junit
+from .results import XFAIL, XPASS
 
 #: run statuses that are tool failures (an <error>, not a <failure>)
 _TOOL_FAILURES = ("error", "fatal")
@@ -171,7 +172,6 @@ def _suite(root, res: dict) -> _Counts:
         else:
             _case(suite, counts, cls, name, time=t, props=props)
     if res.get("campaign"):
-        from .campaign import campaign_junit
         campaign_junit(suite, counts, cls, res["campaign"], time=run.get("campaign") or 0.0)
     for text in res.get("unexpected_passes") or ():
         if text.startswith("the file "):   # a requirement's is on its own case
@@ -185,6 +185,7 @@ def _suite(root, res: dict) -> _Counts:
 
 
 def junit_tree(files: list[dict]) -> ET.ElementTree:
+    """The JUnit XML of the results of ``files`` (one suite each)."""
     root = ET.Element("testsuites", name="verify")
     total = _Counts()
     for res in files:
@@ -198,6 +199,7 @@ def junit_tree(files: list[dict]) -> ET.ElementTree:
 
 
 def write_junit(path: str | Path, files: list[dict]) -> Path:
+    """Write the JUnit XML of ``files``' results to ``path``."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     junit_tree(files).write(path, encoding="utf-8", xml_declaration=True)

@@ -4,6 +4,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from .campaign import campaign_markdown
+from .results import CONTENT_LABEL
+
 
 def _margin(r: dict) -> str:
     return "—" if r["margin"] is None else f"{r['margin']:+.4g} {r['unit']}".rstrip()
@@ -21,7 +24,6 @@ def _esc(text: str) -> str:
 
 
 def _digests(res: dict) -> list[str]:
-    from ..requirements.digest import CONTENT_LABEL
     out = [f"- {CONTENT_LABEL}: `{res.get('log_sha256_without_wallclock') or '—'}`"]
     if res.get("log_sha256"):
         out.append(f"- SHA-256 of the log file: `{res['log_sha256']}`")
@@ -65,6 +67,7 @@ def _run_lines(res: dict) -> list[str]:
 
 
 def file_markdown(res: dict, level: int = 2) -> str:
+    """The Markdown section of one file's results (headings at ``level``)."""
     h = "#" * level
     verdict = _HEAD[res.get("verdict") or ("pass" if res["passed"] else "fail")]
     lines = [f"{h} {verdict}: {_esc(res['title'])} (`{res['file']}`)", ""]
@@ -118,7 +121,6 @@ def file_markdown(res: dict, level: int = 2) -> str:
             lines.append("Warning: a value passed above a failing one (the pass set is not an "
                          "interval); the bracket shown is around the first failure.")
     if res.get("campaign"):
-        from .campaign import campaign_markdown
         lines += campaign_markdown(res["campaign"], h)
     if not res.get("complete", True):
         lines += ["", "**Incomplete**: the run was interrupted; this report holds the runs that "
@@ -127,6 +129,7 @@ def file_markdown(res: dict, level: int = 2) -> str:
 
 
 def combined_markdown(files: list[dict]) -> str:
+    """The summary table of several files' results."""
     n_pass = sum(r.get("verdict", "pass" if r["passed"] else "fail") == "pass" for r in files)
     n_x = sum(r.get("verdict") == "xfail" for r in files)
     lines = [f"# Verification summary: {n_pass}/{len(files)} files pass"
@@ -146,6 +149,7 @@ def combined_markdown(files: list[dict]) -> str:
 
 
 def write_markdown(path: str | Path, text: str) -> Path:
+    """Write ``text`` to ``path`` (UTF-8)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(text, encoding="utf-8")

@@ -16,12 +16,26 @@ from importlib import metadata as importlib_metadata
 from pathlib import Path
 
 SCHEMA = "balance-verifier/results/1"
+#: results.json of several files (``verify requirements/``)
+SUMMARY_SCHEMA = "balance-verifier/summary/1"
+#: results.json of an interrupted ``verify falsify`` (the trials that finished, no re-run)
+PARTIAL_FALSIFICATION_SCHEMA = "balance-verifier/falsification/1"
+
+#: the verdicts results.json holds (made by :func:`verifier.requirements.expect.classify`;
+#: the renderers read them from the file, so they do not load the requirements package)
+PASS, FAIL, XFAIL, XPASS = "pass", "fail", "xfail", "xpass"
+VERDICTS = (PASS, FAIL, XFAIL, XPASS)
+
+#: how the reports label ``log_sha256_without_wallclock``
+#: (:func:`verifier.requirements.digest.log_content_sha256`)
+CONTENT_LABEL = "SHA-256 of the log without its wall-clock record"
 
 _TOOLS = ("balance-verifier", "numpy", "scipy", "fmpy", "mcap", "pint", "jsonschema",
           "matplotlib", "control", "dask", "distributed")
 
 
 def tool_versions() -> dict[str, str]:
+    """Versions of Python and of the tool and libraries the reports were made with."""
     out = {"python": platform.python_version()}
     for name in _TOOLS:
         try:
@@ -59,6 +73,7 @@ def file_results(outcome, *, mode: str = "simulation", log: str | None = None,
         "id": rf.id,
         "title": rf.title,
         "source": rf.source,
+        "description": rf.description,
         "passed": bool(outcome.passed),
         "complete": bool(getattr(outcome, "complete", True)),
         "mode": mode,
@@ -86,6 +101,7 @@ def file_results(outcome, *, mode: str = "simulation", log: str | None = None,
 
 
 def write_json(path: str | Path, data: dict) -> Path:
+    """Write ``data`` to ``path`` as results.json is written (2-space indent, no NaN)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(data, indent=2, sort_keys=False, allow_nan=False) + "\n",

@@ -31,9 +31,6 @@ _OP_DATA_END, _OP_METADATA = 0x0F, 0x0C
 #: the logger's wall-clock metadata record (verifier.log.writer.META_WALLCLOCK)
 WALLCLOCK = b"wallclock"
 
-#: how the reports label :func:`log_content_sha256`
-CONTENT_LABEL = "SHA-256 of the log without its wall-clock record"
-
 
 #: SHA-256 of the whole file (the master's, which also hashes the FMUs and the SSP)
 sha256_of = sha256
