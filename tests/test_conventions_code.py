@@ -24,8 +24,6 @@ LONG_MODULES: dict[str, str] = {}
 #: reshapes it
 LONG_FUNCTIONS = {
     "log/reader.py:read_log": "log area; issue 14 item 6 (one versioned run manifest)",
-    "report/html.py:file_html": "report area; issue 14 item 4 (renderers take the results "
-                                "data)",
     "scenario.py:parse_scenario": "scenario; issue 14 item 5 (step and duration checked once)",
 }
 #: public functions without a docstring, by module (to be written by each area's owner,
@@ -40,10 +38,7 @@ UNDOCUMENTED = {
     "verifier.fmubuild.header": 1, "verifier.fmubuild.spec": 4, "verifier.log.data": 1,
     "verifier.log.mcap_file": 5, "verifier.log.writer": 2, "verifier.master.checks": 1,
     "verifier.master.fmu": 6, "verifier.master.observers": 11, "verifier.master.plan": 2,
-    "verifier.report.campaign": 4, "verifier.report.falsification": 2,
-    "verifier.report.html": 2, "verifier.report.junit": 2, "verifier.report.markdown": 3,
-    "verifier.report.results": 2, "verifier.report.runinfo": 1,
-    "verifier.requirements.logs": 1, "verifier.requirements.signals": 2,
+    "verifier.requirements.signals": 2,
     "verifier.scenario": 1, "verifier.search.falsify": 3, "verifier.search.optimizers": 2,
     "verifier.search.space": 2, "verifier.search.tune": 2,
     "verifier.system.ssp_package": 2, "verifier.system.variables": 1,

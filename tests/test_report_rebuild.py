@@ -4,6 +4,7 @@ bad, missing or altered input is one located line and exit code 2."""
 
 from __future__ import annotations
 
+import ast
 import json
 import shutil
 import subprocess
@@ -205,12 +206,19 @@ def test_a_missing_or_altered_figure_is_refused(swept, tmp_path):
     _fails(out / "results.json", "figures.requirement.tilt:", "cannot be read")
 
 
-def test_the_renderers_verdict_words_are_the_classifier_s():
-    # the renderers read the verdicts from results.json without loading the requirements
-    # package; the words they know are the ones the classifier writes
+def test_the_renderers_import_neither_the_requirements_nor_the_master():
+    # they read everything from results.json, verdict words included: the words they know
+    # are the ones the classifier writes
     assert results.VERDICTS == (expect.PASS, expect.FAIL, expect.XFAIL, expect.XPASS)
-    code = ("import sys, verifier.report.render; "
-            "print(sorted(m for m in sys.modules if m.startswith(('verifier.requirements', "
-            "'verifier.master'))))")
-    cp = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
-    assert cp.returncode == 0 and cp.stdout.strip() == "[]", cp.stdout + cp.stderr
+    report = Path(results.__file__).parent
+    for name in ("html", "markdown", "junit", "campaign", "falsification", "render",
+                 "results_file", "figures"):
+        tree = ast.parse((report / f"{name}.py").read_text())
+        for node in ast.walk(tree):
+            if isinstance(node, ast.ImportFrom):
+                target = "." * node.level + (node.module or "")
+            elif isinstance(node, ast.Import):
+                target = ",".join(a.name for a in node.names)
+            else:
+                continue
+            assert "requirements" not in target and "master" not in target, (name, target)

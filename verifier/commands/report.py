@@ -16,6 +16,7 @@ from pathlib import Path
 
 
 def add_arguments(parser) -> None:
+    """RESULTS.json and ``-o DIR``."""
     parser.add_argument("results", metavar="RESULTS.json",
                         help="a results.json written by verify or verify falsify")
     parser.add_argument("-o", "--out", metavar="DIR", help="folder for the reports "
@@ -23,6 +24,7 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
+    """Render the reports of ``args.results``; 0 when written."""
     from ..report.render import render_results
     written = render_results(args.results, args.out)
     print(f"reports in {written[0].parent}/: {', '.join(p.name for p in written)}")

@@ -38,6 +38,8 @@ def _verdict_word(c: dict) -> str:
 
 
 def summary_line(c: dict) -> str:
+    """One sentence: samples passed, the pass probability with its interval, the required
+    bound, the sampler and seed."""
     pp = c["pass_probability"]
     conf = f"{pp['confidence'] * 100:g} %"
     head = (f"{c['passed']}/{c['samples']} samples pass every requirement"
@@ -65,6 +67,7 @@ _HEAD = ("requirement", "samples", "passed", "estimate", "interval", "min margin
 
 
 def campaign_markdown(c: dict, h: str = "##") -> list[str]:
+    """The Markdown lines of a ``campaign`` object (headings below ``h``)."""
     lines = ["", f"{h}# Campaign: {_verdict_word(c)}", "", summary_line(c), "",
              "| varied | distribution |", "|---|---|"]
     lines += [f"| `{v['parameter']}` | {v['distribution']} |" for v in c["vary"]]
@@ -92,6 +95,7 @@ def campaign_markdown(c: dict, h: str = "##") -> list[str]:
 
 
 def campaign_html(c: dict) -> str:
+    """The HTML section of a ``campaign`` object, its figures drawn from its numbers."""
     word = _verdict_word(c)
     cls = "pass" if c["verdict"] == "pass" else "fail"
     parts = [f"<h2>Campaign <span class='{cls}'>{word}</span></h2>",
@@ -173,6 +177,7 @@ def histogram_figure(margins, rid: str, unit: str) -> str | None:
 
 
 def scatter_figure(xs, margins, parameter: str, rid: str, unit: str) -> str | None:
+    """Margin of ``rid`` against a varied value, failures in red; base64 PNG or None."""
     pts = [(x, m) for x, m in zip(xs, margins) if m is not None and np.isfinite(x)]
     if not pts:
         return None

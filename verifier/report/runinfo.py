@@ -153,4 +153,5 @@ def run_metadata(outcome) -> dict:
 
 
 def dumps(d: dict) -> str:
+    """``d`` as JSON with sorted keys (a stable text to compare)."""
     return json.dumps(d, sort_keys=True)
