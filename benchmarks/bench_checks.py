@@ -3,7 +3,9 @@
 Campaigns evaluate many long runs side by side, so each check must stay linear in memory with
 a small constant. Prints, for 10**5 and 10**6 samples, the peak traced allocation of
 `tracks`, `settles` (with a hold) and `always` in MiB and in copies of the signal (8 bytes a
-sample), and the median CPU time of three runs.
+sample), and the median CPU time of three runs. The target is a few copies at most (the
+earlier range-min/max sparse tables cost 21.5 copies in `tracks`, 164 MiB at 10**6 samples);
+the plot arrays a result returns (reference and tube) are part of the figure.
 
     python benchmarks/bench_checks.py
 """

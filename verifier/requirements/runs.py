@@ -42,7 +42,7 @@ def trace_signals(rf: RequirementFile) -> tuple[str, ...]:
                 out.append(name)
     out = out[:3]
     for r in rf.requirements:   # the signals a requirement shows with it (show:)
-        out += [n for n in getattr(r, "show", ()) if n not in out]
+        out += [n for n in r.show if n not in out]
     return tuple(out)
 
 
