@@ -16,7 +16,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..names import did_you_mean
-from ..units import ureg
+from ..units import convert
 from .loader import RequirementFile
 from .recorded import RecordedRun
 from .signals import catalog_from_units
@@ -71,7 +71,7 @@ def read_csv_log(path: Path, rf: RequirementFile) -> RecordedRun:
                                  file=str(path), line=i + 2)
         return out
 
-    t = col(layout.time_column, "the time") * ureg.Quantity(1.0, layout.time_unit).to("s").magnitude
+    t = col(layout.time_column, "the time") * convert(1.0, layout.time_unit, "s")
     if len(t) > 1 and np.any(np.diff(t) <= 0):
         i = int(np.argmax(np.diff(t) <= 0)) + 3
         raise InputError("time column is not strictly increasing", file=str(path), line=i)
