@@ -23,7 +23,6 @@ LONG_MODULES: dict[str, str] = {}
 #: functions over the limit (module:function), each with the issue item whose owner
 #: reshapes it
 LONG_FUNCTIONS = {
-    "log/reader.py:read_log": "log area; issue 14 item 6 (one versioned run manifest)",
     "scenario.py:parse_scenario": "scenario; issue 14 item 5 (step and duration checked once)",
 }
 #: public functions without a docstring, by module (to be written by each area's owner,

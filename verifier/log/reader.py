@@ -16,6 +16,7 @@ import io
 import json
 import struct
 import zlib
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -125,90 +126,104 @@ def read_log(path: str | Path) -> LogData:
     if not path.is_file():
         raise InputError("no such log file", file=str(path))
     data = LogData()
-    schemas: dict[int, dict] = {}
-    proto_schemas: dict[int, Schema] = {}
-    channels: dict[int, tuple[str, list[str], dict]] = {}
-    proto_channels: dict[int, Channel] = {}
-    columns: dict[int, list] = {}
-    raw = path.read_bytes()
+    rec = _scan(path.read_bytes(), data, str(path))
+    for cid, channel in rec.proto_channels.items():
+        schema = rec.proto_schemas.get(channel.schema_id)
+        if schema is None:
+            continue
+        component = channel.topic.lstrip("/")
+        try:
+            data.signals.update(_protobuf_signals(component, channel, schema, rec.columns[cid]))
+        except (ValueError, KeyError, TypeError) as exc:
+            raise InputError(f"channel {channel.topic}: undecodable protobuf messages: {exc}",
+                             file=str(path)) from None
+    for cid, (topic, names, props) in rec.channels.items():
+        # one json.loads for the whole channel: much faster than one per message
+        rows = json.loads(b"[" + b",".join(rec.columns[cid]) + b"]") if rec.columns[cid] else []
+        if topic == EVENTS_TOPIC:
+            data.events = [Event(r["t"], r["kind"], r.get("component", ""),
+                                 r.get("message", "")) for r in rows]
+        elif topic != LOG_TOPIC:    # LOG_TOPIC: the events again, for Foxglove's Log panel
+            data.signals.update(_json_signals(topic.lstrip("/"), names, props, rows))
+    end = data.metadata.get(META_END)
+    if end and "status" in end:
+        data.status = end["status"]
+    return data
+
+
+@dataclass
+class _Records:
+    """What a scan of the file found: schemas, channels and each channel's message data."""
+
+    schemas: dict = field(default_factory=dict)          #: id -> JSON Schema
+    proto_schemas: dict = field(default_factory=dict)    #: id -> protobuf Schema record
+    channels: dict = field(default_factory=dict)         #: id -> (topic, names, properties)
+    proto_channels: dict = field(default_factory=dict)   #: id -> protobuf Channel record
+    columns: dict = field(default_factory=dict)          #: id -> [message data]
+
+
+def _scan(raw: bytes, data: LogData, name: str) -> _Records:
+    """Scan the records of the file's bytes: metadata into ``data``, the rest returned. A
+    file that ends early or has a damaged chunk sets ``data.truncated``; one with nothing
+    readable is an :class:`InputError`."""
+    rec = _Records()
     try:
         for record in _records(raw):
             if isinstance(record, tuple):       # (channel id, message data)
-                columns[record[0]].append(record[1])
+                rec.columns[record[0]].append(record[1])
             elif isinstance(record, Schema):
                 if record.encoding == "jsonschema":
-                    schemas[record.id] = json.loads(record.data)
+                    rec.schemas[record.id] = json.loads(record.data)
                 elif record.encoding == "protobuf":
-                    proto_schemas[record.id] = record
+                    rec.proto_schemas[record.id] = record
             elif isinstance(record, Channel):
-                if record.id in channels or record.id in proto_channels:
+                if record.id in rec.channels or record.id in rec.proto_channels:
                     continue  # repeated in the summary section
+                rec.columns[record.id] = []
                 if record.message_encoding == "protobuf":
-                    proto_channels[record.id] = record
-                    columns[record.id] = []
+                    rec.proto_channels[record.id] = record
                     continue
-                schema = schemas.get(record.schema_id, {})
-                props = schema.get("properties", {})
-                channels[record.id] = (record.topic, list(props), props)
-                columns[record.id] = []
+                props = rec.schemas.get(record.schema_id, {}).get("properties", {})
+                rec.channels[record.id] = (record.topic, list(props), props)
             elif isinstance(record, Metadata):
                 data.metadata[record.name] = dict(record.metadata)
     except _Truncated:
         data.truncated = True
     except (McapError, EOFError, ValueError, KeyError, struct.error) as exc:
-        if not channels and not data.metadata:
-            raise InputError(f"not a readable MCAP log: {exc}", file=str(path)) from None
+        if not rec.channels and not data.metadata:
+            raise InputError(f"not a readable MCAP log: {exc}", file=name) from None
         data.truncated = True
+    return rec
 
-    for cid, channel in proto_channels.items():
-        schema = proto_schemas.get(channel.schema_id)
-        if schema is None:
-            continue
-        component = channel.topic.lstrip("/")
-        try:
-            data.signals.update(_protobuf_signals(component, channel, schema, columns[cid]))
-        except (ValueError, KeyError, TypeError) as exc:
-            raise InputError(f"channel {channel.topic}: undecodable protobuf messages: {exc}",
-                             file=str(path)) from None
 
-    for cid, (topic, names, props) in channels.items():
-        # one json.loads for the whole channel: much faster than one per message
-        rows = json.loads(b"[" + b",".join(columns[cid]) + b"]") if columns[cid] else []
-        if topic == EVENTS_TOPIC:
-            data.events = [Event(r["t"], r["kind"], r.get("component", ""),
-                                 r.get("message", "")) for r in rows]
+def _json_signals(component: str, names: list[str], props: dict, rows: list[dict]) -> dict:
+    """Signals of one JSON channel (logs written before the protobuf encoding): types and
+    units from the channel's JSON Schema properties, ``t`` from each message."""
+    # every message of a channel has the schema's keys in the schema's order
+    table = list(zip(*[r.values() for r in rows])) if rows else [()] * len(names)
+    keys = list(rows[0]) if rows else names
+    cols = dict(zip(keys, table))
+    t = np.array(cols.get("t", ()), dtype=np.float64)
+    out = {}
+    for name in names:
+        if name == "t":
             continue
-        if topic == LOG_TOPIC:    # the events again, for Foxglove's Log panel
-            continue
-        component = topic.lstrip("/")
-        # every message of a channel has the schema's keys in the schema's order
-        table = list(zip(*[r.values() for r in rows])) if rows else [()] * len(names)
-        keys = list(rows[0]) if rows else names
-        cols = dict(zip(keys, table))
-        t = np.array(cols.get("t", ()), dtype=np.float64)
-        for name in names:
-            if name == "t":
-                continue
-            prop = props[name]
-            jtype = prop.get("type")
-            if isinstance(jtype, list):
-                jtype = next(x for x in jtype if x != "null")
-            dtype = _DTYPES.get(jtype, np.float64)
-            raw = cols.get(name, ())
-            if dtype is np.float64:
-                values = np.array([np.nan if v is None else v for v in raw], dtype=np.float64) \
-                    if None in raw else np.array(raw, dtype=np.float64)
-            else:
-                values = np.array(raw, dtype=dtype)
-            ftype = {"number": "Real", "integer": "Integer", "boolean": "Boolean"}.get(jtype,
-                                                                                      "Real")
-            data.signals[f"{component}.{name}"] = Signal(
-                t=t, values=values, unit=prop.get("unit", ""),
-                description=prop.get("description", ""), type=ftype)
-    end = data.metadata.get(META_END)
-    if end and "status" in end:
-        data.status = end["status"]
-    return data
+        prop = props[name]
+        jtype = prop.get("type")
+        if isinstance(jtype, list):
+            jtype = next(x for x in jtype if x != "null")
+        dtype = _DTYPES.get(jtype, np.float64)
+        raw = cols.get(name, ())
+        if dtype is np.float64:
+            values = np.array([np.nan if v is None else v for v in raw], dtype=np.float64) \
+                if None in raw else np.array(raw, dtype=np.float64)
+        else:
+            values = np.array(raw, dtype=dtype)
+        ftype = {"number": "Real", "integer": "Integer", "boolean": "Boolean"}.get(jtype, "Real")
+        out[f"{component}.{name}"] = Signal(t=t, values=values, unit=prop.get("unit", ""),
+                                            description=prop.get("description", ""),
+                                            type=ftype)
+    return out
 
 
 def _protobuf_signals(component: str, channel, schema, blobs: list[bytes]) -> dict:
