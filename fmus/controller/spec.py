@@ -24,41 +24,40 @@ MEAS_NAMES = ("y_x", "y_theta", "y_theta_dot")
 MEAS_UNITS = ("m", "rad", "rad/s")
 
 
+def entry_parameters(name: str, values, unit, describe) -> list[Variable]:
+    """One parameter per entry of the vector or matrix ``values``, in row-major order: named
+    name_i or name_i_j (1-based), C field name[i] or name[i][j] (0-based); ``unit(*index)``
+    and ``describe(*index)`` give each entry's unit and description (0-based index)."""
+    values = np.asarray(values, dtype=float)
+    return [param(f"{name}_" + "_".join(str(k + 1) for k in index), values[index], unit(*index),
+                  describe(*index), c_field=name + "".join(f"[{k}]" for k in index))
+            for index in np.ndindex(values.shape)]
+
+
 def matrix_parameters(design) -> list[Variable]:
     """K_j, M_i_j, Ad_i_j, Bd_i, C_i_j (1-based names) with units and design start values."""
-    K = np.asarray(design.K, dtype=float).reshape(4)
-    M = np.asarray(design.M, dtype=float).reshape(4, 3)
-    Ad = np.asarray(design.Ad, dtype=float).reshape(4, 4)
-    Bd = np.asarray(design.Bd, dtype=float).reshape(4)
-    C = np.asarray(design.C, dtype=float).reshape(3, 4)
-    out = []
-    for j in range(4):
-        out.append(param(f"K_{j + 1}", K[j], ratio_unit("N.m", STATE_UNITS[j]),
-                         f"State-feedback gain on {STATE_NAMES[j]} (u = -K (xhat - x_ref))",
-                         c_field=f"K[{j}]"))
-    for i in range(4):
-        for j in range(3):
-            out.append(param(f"M_{i + 1}_{j + 1}", M[i, j],
-                             ratio_unit(STATE_UNITS[i], MEAS_UNITS[j]),
-                             f"Kalman measurement-update gain, {STATE_NAMES[i]} from "
-                             f"{MEAS_NAMES[j]}", c_field=f"M[{i}][{j}]"))
-    for i in range(4):
-        for j in range(4):
-            out.append(param(f"Ad_{i + 1}_{j + 1}", Ad[i, j],
-                             ratio_unit(STATE_UNITS[i], STATE_UNITS[j]),
-                             f"Discrete state matrix (ZOH at period), row {STATE_NAMES[i]}",
-                             c_field=f"Ad[{i}][{j}]"))
-    for i in range(4):
-        out.append(param(f"Bd_{i + 1}", Bd[i], ratio_unit(STATE_UNITS[i], "N.m"),
-                         f"Discrete input matrix (ZOH at period), row {STATE_NAMES[i]}",
-                         c_field=f"Bd[{i}]"))
-    for i in range(3):
-        for j in range(4):
-            out.append(param(f"C_{i + 1}_{j + 1}", C[i, j],
-                             ratio_unit(MEAS_UNITS[i], STATE_UNITS[j]),
-                             f"Measurement matrix, {MEAS_NAMES[i]} from {STATE_NAMES[j]}",
-                             c_field=f"C[{i}][{j}]"))
-    return out
+    return [
+        *entry_parameters("K", np.reshape(design.K, 4),
+                          lambda j: ratio_unit("N.m", STATE_UNITS[j]),
+                          lambda j: f"State-feedback gain on {STATE_NAMES[j]} "
+                                    "(u = -K (xhat - x_ref))"),
+        *entry_parameters("M", np.reshape(design.M, (4, 3)),
+                          lambda i, j: ratio_unit(STATE_UNITS[i], MEAS_UNITS[j]),
+                          lambda i, j: f"Kalman measurement-update gain, {STATE_NAMES[i]} from "
+                                       f"{MEAS_NAMES[j]}"),
+        *entry_parameters("Ad", np.reshape(design.Ad, (4, 4)),
+                          lambda i, j: ratio_unit(STATE_UNITS[i], STATE_UNITS[j]),
+                          lambda i, j: "Discrete state matrix (ZOH at period), row "
+                                       f"{STATE_NAMES[i]}"),
+        *entry_parameters("Bd", np.reshape(design.Bd, 4),
+                          lambda i: ratio_unit(STATE_UNITS[i], "N.m"),
+                          lambda i: f"Discrete input matrix (ZOH at period), row "
+                                    f"{STATE_NAMES[i]}"),
+        *entry_parameters("C", np.reshape(design.C, (3, 4)),
+                          lambda i, j: ratio_unit(MEAS_UNITS[i], STATE_UNITS[j]),
+                          lambda i, j: f"Measurement matrix, {MEAS_NAMES[i]} from "
+                                       f"{STATE_NAMES[j]}"),
+    ]
 
 
 def spec(vehicle, design) -> ModelSpec:

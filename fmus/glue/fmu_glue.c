@@ -830,49 +830,25 @@ static fmi2Status no_status(ModelInstance *m, const char *fn)
     return fmi2Discard;
 }
 
-fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *value)
-{
-    ENTER(c, "fmi2GetStatus", MASK_STATUS)
-    REQUIRE_PTR(value, "fmi2GetStatus", "value");
-    (void)s;
-    return no_status(m, "fmi2GetStatus");
-}
-
-fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value)
-{
-    ENTER(c, "fmi2GetRealStatus", MASK_STATUS)
-    REQUIRE_PTR(value, "fmi2GetRealStatus", "value");
-    if (s == fmi2LastSuccessfulTime) {
-        *value = m->time;
-        return fmi2OK;
+/* The five status getters in one shape: the state, the pointer, then the one status kind a
+ * getter answers (ANSWERS is false for the getters that answer none); every other kind has
+ * nothing to report, since steps run synchronously. */
+#define STATUS_GETTER(NAME, T, ANSWERS, VALUE)                                                 \
+    fmi2Status NAME(fmi2Component c, const fmi2StatusKind s, T *value)                         \
+    {                                                                                          \
+        ENTER(c, #NAME, MASK_STATUS)                                                           \
+        REQUIRE_PTR(value, #NAME, "value");                                                    \
+        if (ANSWERS) {                                                                         \
+            *value = (VALUE);                                                                  \
+            return fmi2OK;                                                                     \
+        }                                                                                      \
+        return no_status(m, #NAME);                                                            \
     }
-    return no_status(m, "fmi2GetRealStatus");
-}
 
-fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *value)
-{
-    ENTER(c, "fmi2GetIntegerStatus", MASK_STATUS)
-    REQUIRE_PTR(value, "fmi2GetIntegerStatus", "value");
-    (void)s;
-    return no_status(m, "fmi2GetIntegerStatus");
-}
-
-fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value)
-{
-    ENTER(c, "fmi2GetBooleanStatus", MASK_STATUS)
-    REQUIRE_PTR(value, "fmi2GetBooleanStatus", "value");
-    if (s == fmi2Terminated) {
-        /* true after a step whose model asked to end the simulation */
-        *value = m->terminated ? fmi2True : fmi2False;
-        return fmi2OK;
-    }
-    return no_status(m, "fmi2GetBooleanStatus");
-}
-
-fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *value)
-{
-    ENTER(c, "fmi2GetStringStatus", MASK_STATUS)
-    REQUIRE_PTR(value, "fmi2GetStringStatus", "value");
-    (void)s;
-    return no_status(m, "fmi2GetStringStatus");
-}
+STATUS_GETTER(fmi2GetStatus, fmi2Status, 0, fmi2OK)
+STATUS_GETTER(fmi2GetRealStatus, fmi2Real, s == fmi2LastSuccessfulTime, m->time)
+STATUS_GETTER(fmi2GetIntegerStatus, fmi2Integer, 0, 0)
+/* fmi2Terminated is true after a step whose model asked to end the simulation */
+STATUS_GETTER(fmi2GetBooleanStatus, fmi2Boolean, s == fmi2Terminated,
+              m->terminated ? fmi2True : fmi2False)
+STATUS_GETTER(fmi2GetStringStatus, fmi2String, 0, NULL)
