@@ -6,10 +6,9 @@ import math
 
 import numpy as np
 import pytest
-from test_fmu_support import Instance, built_fmus
+from test_fmu_support import Instance, built_fmus, run_fresh
 
 from verifier.design import design_controller
-from verifier.vehicle import load_vehicle
 
 XHAT = ["xhat_x_t", "xhat_theta", "xhat_x_t_dot", "xhat_theta_dot"]
 Y = ["y_x", "y_theta", "y_theta_dot"]
@@ -18,11 +17,6 @@ Y = ["y_x", "y_theta", "y_theta_dot"]
 @pytest.fixture(scope="module")
 def controller_fmu():
     return built_fmus()[0]["Controller"]
-
-
-@pytest.fixture(scope="module")
-def v():
-    return load_vehicle()
 
 
 @pytest.fixture(scope="module")
@@ -41,12 +35,7 @@ def counts_of(state, v):
 
 
 def run_controller(path, n, h, inputs=None, **start):
-    inst = Instance(path, "controller")
-    try:
-        inst.init(**start)
-        return inst.run(["torque_cmd"] + XHAT + Y, n, h, inputs)
-    finally:
-        inst.close()
+    return run_fresh(path, "controller", ["torque_cmd"] + XHAT + Y, n, h, inputs, **start)
 
 
 def test_measurement_conversions(controller_fmu, v):

@@ -9,10 +9,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
-from test_fmu_support import Instance, built_fmus
+from test_fmu_support import Instance, built_fmus, run_fresh
 
 from verifier.model.nonlinear import f
-from verifier.vehicle import load_vehicle
 
 STATES = ["x_t", "theta", "x_t_dot", "theta_dot"]
 
@@ -20,11 +19,6 @@ STATES = ["x_t", "theta", "x_t_dot", "theta_dot"]
 @pytest.fixture(scope="module")
 def plant_fmu():
     return built_fmus()[0]["Plant"]
-
-
-@pytest.fixture(scope="module")
-def v():
-    return load_vehicle()
 
 
 def reference(v, x0, t_end, cmd=0.0, push=0.0, push_model="force", t_eval=None):
@@ -39,14 +33,10 @@ def reference(v, x0, t_end, cmd=0.0, push=0.0, push_model="force", t_eval=None):
 
 
 def run_plant(path, n, h, **params):
-    inst = Instance(path, "plant")
-    try:
-        inst.init(**params)
-        return inst.run(STATES + ["torque", "fallen", "imu_ax", "imu_az", "motor_angle",
-                                  "motor_speed", "wheel_angle", "wheel_speed",
-                                  "wheel_speed_rpm", "gearbox_speed_rpm", "imu_omega"], n, h)
-    finally:
-        inst.close()
+    return run_fresh(path, "plant", STATES + ["torque", "fallen", "imu_ax", "imu_az",
+                                              "motor_angle", "motor_speed", "wheel_angle",
+                                              "wheel_speed", "wheel_speed_rpm",
+                                              "gearbox_speed_rpm", "imu_omega"], n, h, **params)
 
 
 def test_fig2_falls_and_settles_about_pi(plant_fmu):

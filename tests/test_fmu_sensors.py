@@ -7,9 +7,8 @@ import math
 import numpy as np
 import pytest
 from scipy import signal
-from test_fmu_support import Instance, built_fmus
+from test_fmu_support import Instance, built_fmus, run_fresh
 
-from verifier.vehicle import load_vehicle
 
 RAW = ["encoder_counts", "gyro_raw", "accel_x_raw", "accel_z_raw"]
 
@@ -19,18 +18,8 @@ def sensors_fmu():
     return built_fmus()[0]["Sensors"]
 
 
-@pytest.fixture(scope="module")
-def v():
-    return load_vehicle()
-
-
 def run_sensors(path, n, h=1e-3, inputs=None, **params):
-    inst = Instance(path, "sensors")
-    try:
-        inst.init(**params)
-        return inst.run(RAW, n, h, inputs)
-    finally:
-        inst.close()
+    return run_fresh(path, "sensors", RAW, n, h, inputs, **params)
 
 
 def eq31(phi, speed, delta, last):

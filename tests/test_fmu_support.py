@@ -147,6 +147,18 @@ class Instance:
         self.slave.freeInstance()
 
 
+
+def run_fresh(path: Path, name: str, names, n_steps: int, h: float, inputs=None, /,
+              **start) -> dict[str, np.ndarray]:
+    """:meth:`Instance.run` of a new instance ``name`` of the FMU at ``path``, initialised with
+    the ``start`` values, closed afterwards (the FMU tests' one-shot run)."""
+    inst = Instance(path, name)
+    try:
+        inst.init(**start)
+        return inst.run(names, n_steps, h, inputs)
+    finally:
+        inst.close()
+
 def test_build_emits_no_compiler_diagnostics():
     paths, diagnostics = built_fmus()
     assert set(paths) == {"Plant", "Sensors", "Controller", "Scenario", "PlantHiFi"}

@@ -166,35 +166,22 @@ static fmi2Status settle(ModelInstance *m, fmi2Status status, int stepping)
     return status;
 }
 
-/* Log an error (or, with status fmi2Fatal, a fatal error) of function fn and settle it. */
+/* Log an error (or, with status fmi2Fatal, a fatal error) of function fn and settle it;
+ * fail() and fatal() name the two statuses. */
 static fmi2Status fail_with(ModelInstance *m, fmi2Status status, const char *fn,
-                            const char *fmt, va_list ap)
+                            const char *fmt, ...)
 {
     char text[900];
+    va_list ap;
+    va_start(ap, fmt);
     vsnprintf(text, sizeof text, fmt, ap);
+    va_end(ap);
     fmu_log(m, status, "%s: %s", fn, text);
     return settle(m, status, 0);
 }
 
-static fmi2Status fail(ModelInstance *m, const char *fn, const char *fmt, ...)
-{
-    fmi2Status status;
-    va_list ap;
-    va_start(ap, fmt);
-    status = fail_with(m, fmi2Error, fn, fmt, ap);
-    va_end(ap);
-    return status;
-}
-
-static fmi2Status fatal(ModelInstance *m, const char *fn, const char *fmt, ...)
-{
-    fmi2Status status;
-    va_list ap;
-    va_start(ap, fmt);
-    status = fail_with(m, fmi2Fatal, fn, fmt, ap);
-    va_end(ap);
-    return status;
-}
+#define fail(m, fn, ...) fail_with((m), fmi2Error, (fn), __VA_ARGS__)
+#define fatal(m, fn, ...) fail_with((m), fmi2Fatal, (fn), __VA_ARGS__)
 
 static ModelInstance *instance_of(fmi2Component c)
 {

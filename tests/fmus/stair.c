@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "fmi2Functions.h"
+#include "toy_fmu.h"
 
 enum { VR_COUNTER = 0, VR_LAST = 1, VR_LEVEL = 2 };
 
@@ -27,10 +28,6 @@ static void say(Stair *m, fmi2Status st, const char *cat, const char *text)
     if (m->cb.logger) m->cb.logger(m->cb.componentEnvironment, m->name, st, cat, text);
 }
 
-const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
-const char *fmi2GetVersion(void) { return fmi2Version; }
-fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean l, size_t n, const fmi2String x[])
-{ (void)c; (void)l; (void)n; (void)x; return fmi2OK; }
 
 fmi2Component fmi2Instantiate(fmi2String name, fmi2Type t, fmi2String guid, fmi2String loc,
                               const fmi2CallbackFunctions *f, fmi2Boolean v, fmi2Boolean l)
@@ -43,7 +40,6 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type t, fmi2String guid, fmi2
     m->last = 10;
     return m;
 }
-void fmi2FreeInstance(fmi2Component c) { free(c); }
 fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean td, fmi2Real tol, fmi2Real t0,
                                fmi2Boolean sd, fmi2Real t1)
 {
@@ -55,8 +51,6 @@ fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean td, fmi2Real tol, fm
 }
 fmi2Status fmi2EnterInitializationMode(fmi2Component c) { ((Stair *)c)->mode = 1; return fmi2OK; }
 fmi2Status fmi2ExitInitializationMode(fmi2Component c) { ((Stair *)c)->mode = 2; return fmi2OK; }
-fmi2Status fmi2Terminate(fmi2Component c) { (void)c; return fmi2OK; }
-fmi2Status fmi2Reset(fmi2Component c) { (void)c; return fmi2Error; }
 
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Real v[])
 {
@@ -88,16 +82,11 @@ fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t
     }
     return fmi2OK;
 }
-fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n,
-                          fmi2Boolean v[]) { (void)c; (void)vr; (void)v; return n ? fmi2Error : fmi2OK; }
-fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t n,
-                         fmi2String v[]) { (void)c; (void)vr; (void)v; return n ? fmi2Error : fmi2OK; }
-fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
-                       const fmi2Real v[]) { (void)c; (void)vr; (void)v; return n ? fmi2Error : fmi2OK; }
-fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n,
-                          const fmi2Boolean v[]) { (void)c; (void)vr; (void)v; return n ? fmi2Error : fmi2OK; }
-fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t n,
-                         const fmi2String v[]) { (void)c; (void)vr; (void)v; return n ? fmi2Error : fmi2OK; }
+TOY_NO_GET(fmi2GetBoolean, fmi2Boolean)
+TOY_NO_GET(fmi2GetString, fmi2String)
+TOY_NO_SET(fmi2SetReal, fmi2Real)
+TOY_NO_SET(fmi2SetBoolean, fmi2Boolean)
+TOY_NO_SET(fmi2SetString, fmi2String)
 
 fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean nos)
 {
@@ -121,42 +110,19 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean nos)
     return fmi2OK;
 }
 
-fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *v)
-{ (void)c; (void)s; (void)v; return fmi2Discard; }
+TOY_NO_STATUS(fmi2GetStatus, fmi2Status)
 fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *v)
 {
     if (s != fmi2LastSuccessfulTime) return fmi2Discard;
     *v = ((Stair *)c)->time;
     return fmi2OK;
 }
-fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *v)
-{ (void)c; (void)s; (void)v; return fmi2Discard; }
+TOY_NO_STATUS(fmi2GetIntegerStatus, fmi2Integer)
 fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *v)
 {
     if (s != fmi2Terminated) return fmi2Discard;
     *v = ((Stair *)c)->terminated ? fmi2True : fmi2False;
     return fmi2OK;
 }
-fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *v)
-{ (void)c; (void)s; (void)v; return fmi2Discard; }
-fmi2Status fmi2CancelStep(fmi2Component c) { (void)c; return fmi2Error; }
+TOY_NO_STATUS(fmi2GetStringStatus, fmi2String)
 
-fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *s) { (void)c; (void)s; return fmi2Error; }
-fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate s) { (void)c; (void)s; return fmi2Error; }
-fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *s) { (void)c; (void)s; return fmi2Error; }
-fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate s, size_t *n)
-{ (void)c; (void)s; (void)n; return fmi2Error; }
-fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate s, fmi2Byte b[], size_t n)
-{ (void)c; (void)s; (void)b; (void)n; return fmi2Error; }
-fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte b[], size_t n, fmi2FMUstate *s)
-{ (void)c; (void)b; (void)n; (void)s; return fmi2Error; }
-fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference a[], size_t na,
-                                        const fmi2ValueReference b[], size_t nb,
-                                        const fmi2Real dv[], fmi2Real v[])
-{ (void)c; (void)a; (void)na; (void)b; (void)nb; (void)dv; (void)v; return fmi2Error; }
-fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t n,
-                                       const fmi2Integer o[], const fmi2Real v[])
-{ (void)c; (void)vr; (void)n; (void)o; (void)v; return fmi2Error; }
-fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t n,
-                                        const fmi2Integer o[], fmi2Real v[])
-{ (void)c; (void)vr; (void)n; (void)o; (void)v; return fmi2Error; }
