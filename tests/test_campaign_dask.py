@@ -12,6 +12,7 @@ import sys
 import time
 from pathlib import Path
 
+import dask
 import pytest
 
 from dask_cluster import external_cluster
@@ -101,8 +102,14 @@ def test_a_dead_worker_costs_only_its_batch_which_is_retried(tmp_path):
     items = [(i, marker) for i in range(8)]
     with Executor(jobs=2) as ex:
         done = ex.map(die_once, items, batch_size=2)
+        # the respawned worker too runs without Dask's stack-sampling profiler (it cost
+        # about 15 % of a sample's CPU): the nanny hands it the embedded cluster's settings
+        ex.client().wait_for_workers(2, timeout=120)
+        settings = ex.client().run(lambda: (dask.config.get("distributed.worker.profile.enabled"),
+                                            dask.config.get("distributed.admin.tick.interval")))
     assert Path(marker).exists()            # a worker really died
     assert done.complete and done.results == [i * i for i in range(8)]
+    assert len(settings) == 2 and set(settings.values()) == {(False, "500ms")}
 
 
 @pytest.mark.parametrize("jobs", ["1", "2"])

@@ -45,6 +45,24 @@ from typing import Any, Callable, Sequence
 #: environment variable naming an existing scheduler (the one Dask itself reads)
 SCHEDULER_ENV = "DASK_SCHEDULER_ADDRESS"
 
+#: Dask settings of the embedded cluster. Its work is long CPU-bound batches, and Dask's
+#: defaults for interactive, many-small-task work cost CPU the simulations need: the
+#: statistical profiler samples the running task's stack every 10 ms and the GIL monitor
+#: every 1 ms (together about 15 % of a sample's CPU, measured with
+#: benchmarks/bench_campaign.py), and every server's event-loop watchdog ticks every 20 ms,
+#: the nanny's memory monitor every 100 ms, the system monitor every 500 ms (together 7 % of a
+#: core while idle; 0.8 % with the values here). A worker over its memory limit is still
+#: restarted, within a second instead of 0.1 s; nothing else changes (the dashboard shows no
+#: task profile). An existing cluster (``--scheduler``) keeps its own settings.
+QUIET_CLUSTER = {
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.system-monitor.gil.enabled": False,
+    "distributed.admin.system-monitor.interval": "2s",
+    "distributed.admin.system-monitor.disk": False,
+    "distributed.admin.tick.interval": "500ms",
+    "distributed.worker.memory.monitor-interval": "1s",
+}
+
 
 def default_jobs() -> int:
     """Cores this process may use."""
@@ -80,6 +98,21 @@ class Mapped:
 def run_batch(fn: Callable, items: Sequence) -> list:
     """One Dask task: ``fn`` on each item of the batch, in order (runs on a worker)."""
     return [fn(item) for item in items]
+
+
+def local_cluster(workers: int):
+    """The embedded cluster: ``workers`` processes of one thread each (the FMUs are not
+    thread-safe and the work is CPU-bound), :data:`QUIET_CLUSTER` settings, the dashboard on
+    a free port (a fixed one may be taken by another cluster)."""
+    import dask
+    from distributed import LocalCluster
+    # the scheduler and the nannies read the settings when they start; each nanny hands
+    # ``config`` to the worker process it spawns, and again to one it respawns after a crash
+    # (what it copied of the global settings is restored when the ``with`` ends)
+    with dask.config.set(QUIET_CLUSTER):
+        return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                            dashboard_address=":0", silence_logs=logging.ERROR,
+                            config=dict(QUIET_CLUSTER))
 
 
 def _ignore_interrupt_plugin():
@@ -130,7 +163,7 @@ class Executor:
     def client(self):
         """The Dask client (the cluster is started or connected on first use)."""
         if self._client is None:
-            from distributed import Client, LocalCluster
+            from distributed import Client
             if self.scheduler is not None:
                 try:
                     self._client = Client(self.scheduler, timeout="10s")
@@ -139,11 +172,8 @@ class Executor:
                     raise InputError(f"cannot connect to the Dask scheduler at "
                                      f"{self.scheduler}: {exc}", field="--scheduler") from None
             else:
-                self._cluster = LocalCluster(n_workers=self.jobs, threads_per_worker=1,
-                                             processes=True, dashboard_address=":0",
-                                             silence_logs=logging.ERROR)
+                self._cluster = local_cluster(self.jobs)
                 self._client = Client(self._cluster)
-                # (dashboard on a free port: a fixed one may be taken by another cluster)
                 # Ctrl-C at a terminal reaches the whole process group: the embedded workers
                 # leave it to this process, which cancels them and writes the report
                 self._client.register_plugin(_ignore_interrupt_plugin(),

@@ -44,12 +44,33 @@ def _unit(expr: str) -> pint.Unit:
     return ureg.parse_units(expr)
 
 
+#: (type, value, unit) -> SI float of the texts and numbers parsed so far. pint takes about
+#: 0.5 ms a quantity, and a campaign sample parses the same few hundred texts (the vehicle,
+#: the scenario, the parameters) again; the result is a float, a pure function of the key.
+#: Errors are not kept (they are raised again, the same way).
+_PARSED: dict[tuple, float] = {}
+_PARSED_MAX = 100_000
+
+
 def parse_quantity(value, unit: str) -> float:
     """Convert ``value`` (``"10 cm"``, ``"30 deg"``) to the SI magnitude of ``unit``.
 
     ``unit`` is the target expression (``"m"``, ``"rad"``, ``"N*m"``). A bare number is
     accepted only when ``unit`` is dimensionless: every physical quantity must say its unit.
     """
+    key = (type(value), value, unit)
+    try:
+        return _PARSED[key]
+    except (KeyError, TypeError):   # TypeError: an unhashable value, refused below
+        pass
+    si = _parse_quantity(value, unit)
+    if len(_PARSED) >= _PARSED_MAX:
+        _PARSED.clear()
+    _PARSED[key] = si
+    return si
+
+
+def _parse_quantity(value, unit: str) -> float:
     target = _unit(unit)
     if isinstance(value, bool):
         raise UnitParseError(f"expected a quantity in {unit}, got {value!r}")

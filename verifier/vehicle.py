@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, fields, replace
+from functools import lru_cache
 from importlib import resources
 from pathlib import Path
 
@@ -246,11 +247,25 @@ def _convert(node: Node, path: str, raw, unit: str, bound: str):
     return value
 
 
+@lru_cache(maxsize=1)
+def builtin_vehicle_document() -> Node:
+    """The shipped nominal vehicle file, parsed once per process (a campaign sample that
+    varies the vehicle merges its values into a copy of it). Do not modify: copy its
+    ``value`` first."""
+    text = resources.files("verifier").joinpath("data", DEFAULT_VEHICLE).read_text("utf-8")
+    return load_yaml_text(text, f"<builtin {DEFAULT_VEHICLE}>")
+
+
+@lru_cache(maxsize=1)
+def _nominal_vehicle() -> Vehicle:
+    return vehicle_from_node(builtin_vehicle_document())
+
+
 def load_vehicle(path: str | Path | None = None) -> Vehicle:
-    """Load a vehicle file; ``None`` loads the nominal vehicle shipped with the package."""
+    """Load a vehicle file; ``None`` loads the nominal vehicle shipped with the package
+    (built once per process: a Vehicle is immutable)."""
     if path is None:
-        text = resources.files("verifier").joinpath("data", DEFAULT_VEHICLE).read_text("utf-8")
-        return vehicle_from_node(load_yaml_text(text, f"<builtin {DEFAULT_VEHICLE}>"))
+        return _nominal_vehicle()
     return vehicle_from_node(load_yaml(path))
 
 

@@ -6,22 +6,20 @@ from __future__ import annotations
 import copy
 
 from ..errors import InputError
-from ..yamlfile import Node, load_yaml_text
+from ..yamlfile import Node
 
 
 def vehicle_from_overrides(vehicle, node: Node | None = None):
     """A :class:`verifier.vehicle.Vehicle` from a path or an override mapping of the nominal
     vehicle file (sections as in ``verifier/data/vehicle.yaml``)."""
-    from importlib import resources
-
-    from ..vehicle import DEFAULT_VEHICLE, load_vehicle, vehicle_from_node
+    from ..vehicle import builtin_vehicle_document, load_vehicle, vehicle_from_node
     if vehicle is None:
         return load_vehicle()
     if isinstance(vehicle, str):
         return load_vehicle(vehicle)
-    base_text = resources.files("verifier").joinpath("data", DEFAULT_VEHICLE).read_text("utf-8")
-    base = load_yaml_text(base_text, f"<builtin {DEFAULT_VEHICLE}>")
-    merged = copy.deepcopy(base.value)
+    # the shipped file parsed once per process (a campaign sample varying the vehicle
+    # re-read it each time: ~25 ms); merged into a copy
+    merged = copy.deepcopy(builtin_vehicle_document().value)
     lines = {}
     for section, entries in vehicle.items():
         if not isinstance(entries, dict) or section not in merged:
