@@ -11,9 +11,31 @@ from __future__ import annotations
 
 import math
 import re
+import sys
 from functools import lru_cache
 
-import pint
+
+def _import_pint():
+    """pint without the integrations it sets up at import for optional packages that happen
+    to be installed: it imports ``dask.base`` (with jinja2, toolz, psutil, about a third of
+    a second of start-up), scipy, uncertainties and babel when it finds them, and the tool
+    hands pint none of their types. A package that is not imported yet is hidden while pint
+    loads (a ``None`` entry in ``sys.modules`` makes ``import`` and ``find_spec`` treat it
+    as absent) and visible again right after, so a campaign still imports dask itself."""
+    hidden = [m for m in ("dask", "scipy", "uncertainties", "babel") if m not in sys.modules]
+    for m in hidden:
+        sys.modules[m] = None  # type: ignore[assignment]
+    try:
+        import pint
+    finally:
+        for m in hidden:
+            if m in sys.modules and sys.modules[m] is None:
+                del sys.modules[m]
+    return pint
+
+
+pint = _import_pint()
+
 
 def _registry() -> pint.UnitRegistry:
     # pint's parsed definitions cached on disk (":auto:", the user cache folder): building

@@ -6,7 +6,16 @@ the JSON logs of earlier versions.
 """
 
 from .data import Event, LogData, Signal
-from .reader import read_log
-from .writer import Channel, Field, LogWriter
 
 __all__ = ["Event", "LogData", "Signal", "read_log", "LogWriter", "Field", "Channel"]
+
+_LAZY = {"read_log": "reader", "LogWriter": "writer", "Field": "writer", "Channel": "writer"}
+
+
+def __getattr__(name: str):
+    # the reader and the writer (with the mcap package) load on first use: the master
+    # imports verifier.log.data for every run, logged or not
+    if name in _LAZY:
+        from importlib import import_module
+        return getattr(import_module(f"{__name__}.{_LAZY[name]}"), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

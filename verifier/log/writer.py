@@ -55,8 +55,10 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ToolError
-from .mcap_file import MESSAGE_HEADER, McapFile, message_record
 from .protobuf import file_descriptor_set, payload_dtype, proto_names
+
+# verifier.log.mcap_file (and the mcap package) is imported where a log is written: the
+# master imports this module for its record names, and a run without a log needs neither
 
 #: metadata record names
 META_RUN = "run"
@@ -153,6 +155,7 @@ class Channel:
         self.n_real = sum(f.type == "Real" for f in fields)
         self.n_int = sum(f.type == "Integer" for f in fields)
         self.n_bool = sum(f.type == "Boolean" for f in fields)
+        from .mcap_file import MESSAGE_HEADER
         payload, template = payload_dtype([f.type for f in fields])
         head = np.zeros(1, dtype=MESSAGE_HEADER)
         head["op"], head["length"], head["channel"] = 0x05, 22 + payload.itemsize, channel_id
@@ -255,6 +258,7 @@ class LogWriter:
         except OSError as exc:
             raise ToolError(f"cannot write log {self.partial}: {exc.strerror}") from None
         from .. import __version__, crash
+        from .mcap_file import McapFile
         crash.set_log(self.partial, self.path)   # an FMU crash renames what ran into place
         self._file = McapFile(self._stream, "zstd" if compression == "zstd" else "")
         self._file.start(PROFILE, f"balance-verifier {__version__}")
@@ -336,6 +340,7 @@ class LogWriter:
         self._file.chunk(head + rec.tobytes(), indexes)
 
     def event(self, t: float, kind: str, component: str = "", message: str = "") -> None:
+        from .mcap_file import message_record
         if self._events_id is None:
             sid = self._file.schema("verifier.event", "jsonschema",
                                     json.dumps(EVENT_SCHEMA, separators=(",", ":")).encode())
