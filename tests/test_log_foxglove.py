@@ -29,12 +29,13 @@ def test_events_are_foxglove_log_messages(fallen_log):
     assert [e.kind for e in events] == ["fallen"]
     with open(fallen_log, "rb") as f:
         got = [(schema, msg) for schema, _, msg in make_reader(f).iter_messages(topics=["/log"])]
+    zero = read_log(fallen_log).time_zero_ns     # the log's date (test_log_time_zero.py)
     assert len(got) == len(events)
     for (schema, msg), event in zip(got, events):
         assert schema.name == "foxglove.Log" and schema.encoding == "jsonschema"
         body = json.loads(msg.data)
         jsonschema.validate(body, json.loads(schema.data))
-        ns = round(event.time * 1e9)
+        ns = zero + round(event.time * 1e9)
         assert msg.log_time == ns
         assert body["timestamp"] == {"sec": ns // 10 ** 9, "nsec": ns % 10 ** 9}
         assert body["level"] == 3 and body["name"] == "plant"       # WARNING

@@ -87,9 +87,12 @@ def test_independent_reader_schema_chunks_and_times(tmp_path):
         fields = {f["name"]: f for f in json.loads(channel.metadata["fields"])}
         assert fields["x"]["unit"] == "m" and fields["x"]["description"] == "position"
         assert fields["counts"]["causality"] == "input" and fields["t"]["unit"] == "s"
+        # stamped from the time zero the 'time' record gives (tests/test_log_time_zero.py)
+        zero = int(next(m for m in reader.iter_metadata() if m.name == "time")
+                   .metadata["zero_ns"])
         n = 0
         for _, ch, message, decoded in reader.iter_decoded_messages(topics=["/plant"]):
-            assert message.log_time == message.publish_time == round(decoded.t * 1e9)
+            assert message.log_time == message.publish_time == zero + round(decoded.t * 1e9)
             assert decoded.x == n * 0.1 and decoded.v == -n / 3  # bit-exact doubles
             assert decoded.counts == n - 50 and decoded.flag == (n % 3 == 0)
             assert message.sequence == n
@@ -97,8 +100,8 @@ def test_independent_reader_schema_chunks_and_times(tmp_path):
         assert n == 5000 == summary.statistics.channel_message_counts[ch.id]
         # the message indexes point at the messages (random access by time)
         some = list(reader.iter_messages(topics=["/plant"],
-                                         starting_at=round(4200 * 1e-3 * 1e9),
-                                         ending_before=round(4300 * 1e-3 * 1e9)))
+                                         starting_at=zero + round(4200 * 1e-3 * 1e9),
+                                         ending_before=zero + round(4300 * 1e-3 * 1e9)))
         assert [m.sequence for _, _, m in some] == list(range(4200, 4300))
         events = [json.loads(m.data) for _, _, m in reader.iter_messages(["/events"])]
         assert events == [{"t": 5.0, "kind": "info", "component": "plant", "message": "done"}]

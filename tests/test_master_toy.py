@@ -103,15 +103,17 @@ def test_log_holds_what_the_result_holds(loop_ssp, tmp_path):
     assert run["scheme"] == "jacobi" and run["steps"] == str(N) and run["seed"] == "3"
     assert set(json.loads(json.dumps(data.metadata["sha256"]))) == {"plant", "ctrl", "ssp"}
     # every message decodes by its schema in the file (mcap-protobuf-support, no project
-    # code) to the result's values; log_time = t in ns
+    # code) to the result's values; log_time = time zero + t in ns
     from mcap_protobuf.decoder import DecoderFactory
     with open(log, "rb") as f:
         reader = make_reader(f, validate_crcs=True, decoder_factories=[DecoderFactory()])
         summary = reader.get_summary()
         assert {c.compression for c in summary.chunk_indexes} == {"zstd"}
+        zero = int(next(m for m in reader.iter_metadata() if m.name == "time")
+                   .metadata["zero_ns"])
         k = 0
         for _, channel, message, doc in reader.iter_decoded_messages(topics=["/plant"]):
-            assert message.log_time == round(doc.t * 1e9)
+            assert message.log_time == zero + round(doc.t * 1e9)
             assert doc.y == r["plant.y"].values[k] and doc.bu == r["plant.bu"].values[k]
             k += 1
         assert k == N + 1

@@ -62,3 +62,14 @@ class LogData:
 
     def __getitem__(self, name: str) -> Signal:
         return self.signals[name]
+
+    @property
+    def time_zero_ns(self) -> int:
+        """Log time [ns since 1970 UTC] of simulation time 0: the ``time`` record's
+        ``zero_ns`` (:mod:`verifier.log.writer`); 0 for a log written before the record
+        existed, whose messages are stamped from 0. Signal times ``t`` are the simulation
+        time whatever it is."""
+        try:
+            return int(self.metadata.get("time", {}).get("zero_ns", 0))
+        except (TypeError, ValueError):
+            return 0

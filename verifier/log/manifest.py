@@ -80,7 +80,8 @@ class RunManifest:
                # the file name only: a path would differ between machines and temp folders;
                # the content is identified by its SHA-256 in the sha256 record
                "seed": str(self.seed), "ssp": self.ssp,
-               "time_grid": "t_k = start + k * step; log_time = round(t_k * 1e9) ns"}
+               "time_grid": "t_k = start + k * step; "
+                            "log_time = zero_ns (time record) + round(t_k * 1e9) ns"}
         scenario = {"file": self.scenario_file, "text": self.scenario_text or "",
                     "parsed": json.dumps(self.scenario_parsed or {}, sort_keys=True)}
         return [(RUN, run), (SCENARIO, scenario), (SHA256, dict(self.sha256)),

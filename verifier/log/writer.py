@@ -28,9 +28,16 @@ where a component consumes some inputs at t+h during the step from t (they appea
 next message). So for every connection the destination's logged input equals the source's
 logged output at the same ``t`` (the rule is in :mod:`verifier.master.graph`).
 
-Messages are stamped with ``log_time = publish_time = round(t * 1e9)``, the simulation time
-in nanoseconds, never the wall clock, and their ``sequence`` is the communication point's
-index k, so two runs with the same inputs and seed give the same bytes. Everything that
+Messages are stamped with ``log_time = publish_time = zero + round(t * 1e9)``: the
+simulation time in nanoseconds after a **time zero**, a date that viewers such as Foxglove show
+the run at (a log stamped from 0 shows as 1970), and their ``sequence`` is the communication
+point's index k. The time zero is deterministic, never the wall clock, so two runs with the
+same inputs and seed give the same bytes: ``SOURCE_DATE_EPOCH`` [s since 1970 UTC] when set
+(the reproducible-builds convention, which also dates the reports), else
+:data:`DEFAULT_TIME_ZERO` (2000-01-01T00:00:00Z). The ``time`` metadata record, written
+first, gives it (``zero_ns``), so the simulation time is exact: ``t = (log_time - zero_ns) /
+1e9``, and it is also every message's ``t`` field. Logs without the record (earlier
+versions) are stamped from 0. The run's wall-clock date is in the ``wallclock`` record. Everything that
 depends on the wall clock is in a single metadata record named ``wallclock`` written last
 with fixed-width fields, so it does not shift the offsets of the rest of the file either:
 reruns differ only inside that record.
@@ -69,6 +76,13 @@ META_PARAMETERS = "parameters"
 META_SIGNALS = "signals"
 META_END = "end"
 META_WALLCLOCK = "wallclock"
+META_TIME = "time"
+
+#: time zero of a log without SOURCE_DATE_EPOCH: 2000-01-01T00:00:00Z [s since 1970 UTC]
+DEFAULT_TIME_ZERO = 946_684_800
+#: latest time zero: 2100-01-01 [s]; with the latest stop time (verifier.scenario.MAX_STOP,
+#: 1e10 s) the stamps stay inside unsigned 64-bit nanoseconds (1.8e10 s)
+MAX_TIME_ZERO = 4_102_444_800
 
 EVENTS_TOPIC = "/events"
 #: the events again as foxglove.Log messages, which Foxglove's Log panel lists
@@ -169,7 +183,7 @@ class Channel:
         :attr:`dtype`): points ``ks`` at times ``t`` (``ns``), value columns."""
         h = rec["head"]
         h["sequence"] = ks
-        h["log_time"] = ns
+        h["log_time"] = ns          # stamps: time zero + t (LogWriter.stamp)
         h["publish_time"] = ns
         m = rec["msg"]
         m["t"] = t
@@ -185,12 +199,30 @@ class Channel:
     def write(self, t: float, reals, ints=(), bools=()) -> None:
         """One message at time ``t`` [s] (a value sequence per type)."""
         rec = np.frombuffer(bytearray(self.template), dtype=self.dtype)
-        ns = round(t * 1e9)
+        ns = self._writer.stamp(t)
         k = self._writer._next_sequence(self.id)
         self.fill(rec, [k], [t], [ns], np.array([reals], dtype=np.float64).reshape(1, -1),
                   np.array([ints], dtype=np.int32).reshape(1, -1),
                   np.array([bools], dtype=np.int32).reshape(1, -1))
         self._writer._add_pending(self.id, ns, rec.tobytes())
+
+
+def time_zero() -> tuple[int, str]:
+    """``(seconds since 1970 UTC, rule)`` of the time zero of a log written now:
+    ``SOURCE_DATE_EPOCH`` when set, else :data:`DEFAULT_TIME_ZERO`."""
+    from ..report.runinfo import SOURCE_DATE_EPOCH, source_date_epoch
+    epoch = source_date_epoch()      # a malformed value is refused there, naming it
+    if epoch is None:
+        return DEFAULT_TIME_ZERO, "default"
+    if not 0 <= epoch <= MAX_TIME_ZERO:
+        from ..errors import InputError
+        raise InputError(f"{SOURCE_DATE_EPOCH} must be between 0 and {MAX_TIME_ZERO} "
+                         f"(2100-01-01) to date a log, got {epoch}", field=SOURCE_DATE_EPOCH)
+    return epoch, SOURCE_DATE_EPOCH
+
+
+def _iso(seconds: int) -> str:
+    return datetime.fromtimestamp(seconds, timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
 
 
 def _forget_log():
@@ -231,13 +263,16 @@ class LogWriter:
     ``chunk_size`` [bytes]: messages added one at a time (:meth:`Channel.write`, events) are
     written as a chunk when they reach it; :meth:`write_chunk` writes one chunk per call.
     ``compression``: ``"zstd"`` (level 1: the run's messages compress about fivefold
-    anyway) or ``"none"``.
+    anyway) or ``"none"``. ``zero``: the time zero [s since 1970 UTC, integer] the messages
+    are stamped from (default :func:`time_zero`).
     """
 
     def __init__(self, path: str | Path, *, chunk_size: int = 256 * 1024,
-                 compression: str = "zstd"):
+                 compression: str = "zstd", zero: int | None = None):
         if compression not in ("zstd", "none"):
             raise ValueError(f"unsupported compression {compression!r}")
+        zero, rule = time_zero() if zero is None else (int(zero), "given")
+        self.zero_ns = zero * 1_000_000_000
         self.path = Path(path)
         self.partial = self.path.with_name(self.path.name + ".partial")
         self._failed = False
@@ -262,6 +297,9 @@ class LogWriter:
         crash.set_log(self.partial, self.path)   # an FMU crash renames what ran into place
         self._file = McapFile(self._stream, "zstd" if compression == "zstd" else "")
         self._file.start(PROFILE, f"balance-verifier {__version__}")
+        self._file.metadata(META_TIME, {
+            "zero_ns": str(self.zero_ns), "zero_utc": _iso(zero), "rule": rule,
+            "log_time": "zero_ns + round(t * 1e9) ns, t the simulation time [s]"})
         self._chunk_size = chunk_size
         self._channels: dict[str, Channel] = {}
         self._events_id: int | None = None
@@ -275,10 +313,14 @@ class LogWriter:
         self._perf_start = time.perf_counter()
 
     # -- records -------------------------------------------------------------------------
+    def stamp(self, t: float) -> int:
+        """The log time [ns] of simulation time ``t`` [s]: time zero + round(t * 1e9)."""
+        return self.zero_ns + round(t * 1e9)
+
     def metadata(self, name: str, data: dict) -> None:
         """A metadata record; values are converted to text (JSON for non-strings)."""
-        if name == META_WALLCLOCK:
-            raise ValueError("the wallclock record is written by close()")
+        if name in (META_WALLCLOCK, META_TIME):
+            raise ValueError(f"the {name} record is written by the writer itself")
         self._file.metadata(name, {str(k): v if isinstance(v, str) else json.dumps(v)
                                    for k, v in data.items()})
 
@@ -324,7 +366,8 @@ class LogWriter:
         buf, offsets = step
         ks = np.arange(k0, k0 + rows, dtype=np.int64)
         t = t0 + ks.astype(np.float64) * h          # as the master's t0 + k * h
-        ns = np.rint(t * 1e9).astype(np.uint64)     # round(t * 1e9), ties to even
+        # time zero + round(t * 1e9), ties to even (as Python's round)
+        ns = np.rint(t * 1e9).astype(np.uint64) + np.uint64(self.zero_ns)
         rec = buf[:rows]
         for j, (ch, reals, ints, bools) in enumerate(channels):
             ch.fill(rec[f"c{j}"], ks, t, ns, reals[:rows], ints[:rows], bools[:rows])
@@ -345,7 +388,7 @@ class LogWriter:
             sid = self._file.schema("verifier.event", "jsonschema",
                                     json.dumps(EVENT_SCHEMA, separators=(",", ":")).encode())
             self._events_id = self._file.channel(EVENTS_TOPIC, "json", sid, {})
-        ns = round(t * 1e9)
+        ns = self.stamp(t)
         data = json.dumps({"t": t, "kind": kind, "component": component, "message": message},
                           separators=(",", ":")).encode()
         seq = self._next_sequence(self._events_id)
