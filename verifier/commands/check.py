@@ -116,8 +116,8 @@ def run(args) -> int:
     from ..requirements import verify_file
     from ..requirements.loader import load_requirement_file
 
-    from ..report.runinfo import source_date_epoch
-    source_date_epoch()   # a malformed SOURCE_DATE_EPOCH is refused before any run
+    from ..log.writer import time_zero
+    time_zero()   # a malformed or out-of-range SOURCE_DATE_EPOCH is refused before any run
     if args.jobs is not None and args.jobs < 1:
         raise InputError(f"--jobs must be at least 1, got {args.jobs}", field="--jobs")
     if args.samples is not None and args.samples < 1:

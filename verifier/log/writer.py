@@ -210,7 +210,7 @@ class Channel:
 def time_zero() -> tuple[int, str]:
     """``(seconds since 1970 UTC, rule)`` of the time zero of a log written now:
     ``SOURCE_DATE_EPOCH`` when set, else :data:`DEFAULT_TIME_ZERO`."""
-    from ..report.runinfo import SOURCE_DATE_EPOCH, source_date_epoch
+    from ..reproducible import SOURCE_DATE_EPOCH, source_date_epoch
     epoch = source_date_epoch()      # a malformed value is refused there, naming it
     if epoch is None:
         return DEFAULT_TIME_ZERO, "default"

@@ -16,28 +16,13 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import socket
 import subprocess
 from datetime import datetime, timezone
 from pathlib import Path
 
 from .. import __version__
-
-SOURCE_DATE_EPOCH = "SOURCE_DATE_EPOCH"
-
-
-def source_date_epoch() -> int | None:
-    """``SOURCE_DATE_EPOCH`` [s since 1970 UTC], or None when unset."""
-    raw = os.environ.get(SOURCE_DATE_EPOCH, "").strip()
-    if not raw:
-        return None
-    try:
-        return int(raw)
-    except ValueError:
-        from ..errors import InputError
-        raise InputError(f"{SOURCE_DATE_EPOCH} must be an integer number of seconds since "
-                         f"1970-01-01 UTC, got {raw!r}") from None
+from ..reproducible import SOURCE_DATE_EPOCH, source_date_epoch  # noqa: F401 (re-exported)
 
 
 def wallclock(outcome, started: float | None = None) -> dict:
