@@ -17,6 +17,8 @@ import numpy as np  # noqa: E402
 from ..requirements.operators import operator  # noqa: E402
 
 _DPI = 90
+#: margins of the 8 x 3 in requirement figure (room for tick labels, axis labels, title)
+_MARGINS = {"left": 0.1, "right": 0.98, "bottom": 0.16, "top": 0.9}
 _MAX_POINTS = 6000   # decimation for drawing only; the worst point is drawn exactly
 
 
@@ -57,7 +59,9 @@ def requirement_figure(result, *, signal_unit_label: str | None = None) -> str |
     ax.set_title(f"{result.id}: {'pass' if result.passed else 'FAIL'}"
                  + ("" if result.margin is None else f", margin {result.margin:+.4g} {unit}"),
                  fontsize=9)
-    fig.tight_layout()
+    # fixed margins, not tight_layout(): it renders the whole figure once more to measure it,
+    # 40 % of this figure's cost, the largest part of a requirement's in a report
+    fig.subplots_adjust(**_MARGINS)
     return _png(fig)
 
 
