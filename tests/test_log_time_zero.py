@@ -116,25 +116,31 @@ def test_a_log_stamped_from_zero_reads_exports_and_plots_as_before(tmp_path, mon
     assert all(lt == pt == round(t * 1e9) for topic, lt, pt, t in rows if topic == "/plant")
     old = read_log(STAMPED_FROM_ZERO)
     assert old.time_zero_ns == 0
+    # the project's reader gives what the mcap reader decodes (truth independent of the
+    # model, which may have changed since the file was written)
+    with open(STAMPED_FROM_ZERO, "rb") as f:
+        plant = [d for _, _, _, d in make_reader(f, decoder_factories=[DecoderFactory()])
+                 .iter_decoded_messages(["/plant"])]
+    np.testing.assert_array_equal(old["plant.theta"].t, [d.t for d in plant])
+    np.testing.assert_array_equal(old["plant.theta"].values, [d.theta for d in plant])
     new_log = tmp_path / "new.mcap"
     simulate(SCENARIO, log=new_log, record=False)
     new = read_log(new_log)
     assert new.time_zero_ns == _epoch_ns(2026, 1, 1)
     assert set(new.signals) == set(old.signals)
-    for name, sig in old.signals.items():
-        assert new[name].t.tobytes() == sig.t.tobytes()
-        assert new[name].values.tobytes() == sig.values.tobytes(), name
-    # verify export and verify plot take both
-    out = {}
-    for name, path in (("old", STAMPED_FROM_ZERO), ("new", new_log)):
+    np.testing.assert_array_equal(new["plant.theta"].t, old["plant.theta"].t)
+    # verify export and verify plot take both; the exported times are the simulation times
+    for name, path, log in (("old", STAMPED_FROM_ZERO, old), ("new", new_log, new)):
         csv_path = tmp_path / f"{name}.csv"
         assert main(["export", str(path), "--csv", str(csv_path),
                      "--signals", "plant.theta,plant.x_t"]) == 0
         with open(csv_path, newline="") as f:
-            out[name] = list(csv.reader(f))
+            rows = list(csv.reader(f))
+        data = np.array(rows[1:], dtype=float)
+        np.testing.assert_array_equal(data[:, 0], np.arange(201) * 1e-3)
+        np.testing.assert_array_equal(data[:, 1], log["plant.theta"].values)
         assert main(["plot", str(path), "plant.theta", "-o", str(tmp_path / f"{name}.png")]) == 0
         assert (tmp_path / f"{name}.png").stat().st_size > 0
-    assert out["old"] == out["new"] and out["old"][1][0] == "0.0"
 
 
 def test_an_unusable_source_date_epoch_is_refused_before_the_log_is_opened(tmp_path,
