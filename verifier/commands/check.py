@@ -116,7 +116,7 @@ def run(args) -> int:
     from ..requirements import verify_file
     from ..requirements.loader import load_requirement_file
 
-    from ..log.writer import time_zero
+    from ..log.timezero import time_zero
     time_zero()   # a malformed or out-of-range SOURCE_DATE_EPOCH is refused before any run
     if args.jobs is not None and args.jobs < 1:
         raise InputError(f"--jobs must be at least 1, got {args.jobs}", field="--jobs")

@@ -33,14 +33,13 @@ simulation time in nanoseconds after a **time zero**, a date that viewers such a
 the run at (a log stamped from 0 shows as 1970), and their ``sequence`` is the communication
 point's index k. The time zero is deterministic, never the wall clock, so two runs with the
 same inputs and seed give the same bytes: ``SOURCE_DATE_EPOCH`` [s since 1970 UTC] when set
-(the reproducible-builds convention, which also dates the reports), else
-:data:`DEFAULT_TIME_ZERO` (2000-01-01T00:00:00Z). The ``time`` metadata record, written
-first, gives it (``zero_ns``), so the simulation time is exact: ``t = (log_time - zero_ns) /
-1e9``, and it is also every message's ``t`` field. Logs without the record (earlier
-versions) are stamped from 0. The run's wall-clock date is in the ``wallclock`` record. Everything that
-depends on the wall clock is in a single metadata record named ``wallclock`` written last
-with fixed-width fields, so it does not shift the offsets of the rest of the file either:
-reruns differ only inside that record.
+(the reproducible-builds convention, which also dates the reports), else 2000-01-01T00:00:00Z
+(:mod:`verifier.log.timezero`). The ``time`` metadata record, written first, gives it
+(``zero_ns``), so the simulation time is exact: ``t = (log_time - zero_ns) / 1e9``, and it is
+also every message's ``t`` field. Logs without the record (earlier versions) are stamped from
+0. Everything that depends on the wall clock (the run's date too) is in a single metadata
+record named ``wallclock`` written last with fixed-width fields, so it does not shift the
+offsets of the rest of the file either: reruns differ only inside that record.
 
 The file is written under ``<name>.partial`` and renamed when :meth:`LogWriter.close`
 succeeds, so a killed process never leaves a file that looks complete. A run that fails
@@ -63,6 +62,7 @@ import numpy as np
 
 from ..errors import ToolError
 from .protobuf import file_descriptor_set, payload_dtype, proto_names
+from .timezero import iso_date, time_zero
 
 # verifier.log.mcap_file (and the mcap package) is imported where a log is written: the
 # master imports this module for its record names, and a run without a log needs neither
@@ -77,12 +77,6 @@ META_SIGNALS = "signals"
 META_END = "end"
 META_WALLCLOCK = "wallclock"
 META_TIME = "time"
-
-#: time zero of a log without SOURCE_DATE_EPOCH: 2000-01-01T00:00:00Z [s since 1970 UTC]
-DEFAULT_TIME_ZERO = 946_684_800
-#: latest time zero: 2100-01-01 [s]; with the latest stop time (verifier.scenario.MAX_STOP,
-#: 1e10 s) the stamps stay inside unsigned 64-bit nanoseconds (1.8e10 s)
-MAX_TIME_ZERO = 4_102_444_800
 
 EVENTS_TOPIC = "/events"
 #: the events again as foxglove.Log messages, which Foxglove's Log panel lists
@@ -207,24 +201,6 @@ class Channel:
         self._writer._add_pending(self.id, ns, rec.tobytes())
 
 
-def time_zero() -> tuple[int, str]:
-    """``(seconds since 1970 UTC, rule)`` of the time zero of a log written now:
-    ``SOURCE_DATE_EPOCH`` when set, else :data:`DEFAULT_TIME_ZERO`."""
-    from ..reproducible import SOURCE_DATE_EPOCH, source_date_epoch
-    epoch = source_date_epoch()      # a malformed value is refused there, naming it
-    if epoch is None:
-        return DEFAULT_TIME_ZERO, "default"
-    if not 0 <= epoch <= MAX_TIME_ZERO:
-        from ..errors import InputError
-        raise InputError(f"{SOURCE_DATE_EPOCH} must be between 0 and {MAX_TIME_ZERO} "
-                         f"(2100-01-01) to date a log, got {epoch}", field=SOURCE_DATE_EPOCH)
-    return epoch, SOURCE_DATE_EPOCH
-
-
-def _iso(seconds: int) -> str:
-    return datetime.fromtimestamp(seconds, timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
-
-
 def _forget_log():
     from .. import crash
     crash.set_log(None)
@@ -264,7 +240,7 @@ class LogWriter:
     written as a chunk when they reach it; :meth:`write_chunk` writes one chunk per call.
     ``compression``: ``"zstd"`` (level 1: the run's messages compress about fivefold
     anyway) or ``"none"``. ``zero``: the time zero [s since 1970 UTC, integer] the messages
-    are stamped from (default :func:`time_zero`).
+    are stamped from (default :func:`verifier.log.timezero.time_zero`).
     """
 
     def __init__(self, path: str | Path, *, chunk_size: int = 256 * 1024,
@@ -298,7 +274,7 @@ class LogWriter:
         self._file = McapFile(self._stream, "zstd" if compression == "zstd" else "")
         self._file.start(PROFILE, f"balance-verifier {__version__}")
         self._file.metadata(META_TIME, {
-            "zero_ns": str(self.zero_ns), "zero_utc": _iso(zero), "rule": rule,
+            "zero_ns": str(self.zero_ns), "zero_utc": iso_date(zero), "rule": rule,
             "log_time": "zero_ns + round(t * 1e9) ns, t the simulation time [s]"})
         self._chunk_size = chunk_size
         self._channels: dict[str, Channel] = {}
