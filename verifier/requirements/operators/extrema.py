@@ -30,7 +30,7 @@ import numpy as np
 #: samples per block (a range inside one block is answered by a short sparse table)
 BLOCK = 256
 #: ranges answered at a time
-CHUNK = 1 << 14
+CHUNK = 1 << 12
 
 
 def _floor_log2(length: np.ndarray) -> np.ndarray:
