@@ -12,8 +12,8 @@ from pathlib import Path
 import pytest
 
 from verifier.fmubuild.builder import FMUS_DIR
-from verifier.master import default_system
-from verifier.master.default_system import SSP_NAME
+from verifier.system import default_system
+from verifier.system.default_system import SSP_NAME
 
 SCENARIO = """scenario:
   duration: 0.2 s

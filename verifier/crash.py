@@ -22,6 +22,8 @@ import sys
 import tempfile
 from pathlib import Path
 
+from .cachedir import cache_root
+
 SOURCE = Path(__file__).with_name("crash.c")
 _LIB: list = []
 
@@ -34,7 +36,6 @@ def _library():
         return None
     try:
         from .fmubuild.compiler import find_compiler
-        from .master.default_system import cache_root
 
         cc = find_compiler()
         src = SOURCE.read_bytes()

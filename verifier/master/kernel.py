@@ -26,6 +26,7 @@ import shutil
 import tempfile
 from pathlib import Path
 
+from ..cachedir import cache_root
 from .loop import StepFailure
 
 SOURCE = Path(__file__).with_name("kernel.c")
@@ -76,7 +77,6 @@ def _key(compiler: list[str]) -> str:
 def library_path() -> Path:
     """The compiled kernel for this machine, built first if needed."""
     from ..fmubuild.compiler import compile_shared_library, find_compiler, platform_folder
-    from .default_system import cache_root
 
     compiler = [*find_compiler(), *EXTRA_FLAGS]
     suffix = platform_folder()[1]

@@ -16,7 +16,7 @@ from typing import Any
 
 from ..errors import InputError
 from ..log.writer import LogWriter
-from ..scenario import MAX_STEPS, Scenario, load_scenario_file
+from ..scenario import MAX_STEPS, Scenario, load_scenario_file, override_value
 from ..system.closed_loop import default_ssp, model_parameters, run_model_values
 from ..system.closed_loop import stop_outputs as closed_loop_stop_outputs
 from ..system.ssp_read import read_ssp
@@ -131,7 +131,7 @@ def _prepare(scenario, scenario_given, ssp_path, tmp, insts, *, log, scheme, ord
 
     insts.update(_instances(system, tmp / "fmu"))
     connections = check_connections(system, insts)
-    model_values = run_model_values(insts, scenario, parameters, vehicle, design)
+    model_values = run_model_values(insts, _settings(scenario, parameters), vehicle, design)
     values = collect_parameters(system, insts, scenario, parameters, model_values,
                                  implicit=scenario_given)
 
@@ -151,6 +151,19 @@ def _prepare(scenario, scenario_given, ssp_path, tmp, insts, *, log, scheme, ord
     run.explicit = [*scenario.parameters, *(k for k in (parameters or {})
                                             if k not in scenario.parameters)]
     return run
+
+
+def _settings(scenario: Scenario, overrides) -> dict[str, Any]:
+    """``component.variable`` -> SI value of every parameter the run sets: the scenario's
+    parameters, then the overrides (None for an override that cannot be read; it is reported
+    with its field when the values are applied)."""
+    out: dict[str, Any] = dict(scenario.parameters)
+    for key, raw in (overrides or {}).items():
+        try:
+            out[key] = override_value(raw)[0]
+        except ValueError:
+            out[key] = None
+    return out
 
 
 def _instances(system, unzip_dir: Path) -> dict[str, FMUInstance]:

@@ -45,7 +45,7 @@ def system_ssp(system: str) -> str:
     if system not in NAMED_SYSTEMS:
         return system
     from ..fmubuild.builder import FMUS_DIR
-    from ..master.default_system import HIFI_SSP_NAME, cached_ssp
+    from ..system.default_system import HIFI_SSP_NAME, cached_ssp
     for candidate in (Path("fmus/build") / HIFI_SSP_NAME, FMUS_DIR / "build" / HIFI_SSP_NAME):
         if candidate.is_file():
             return str(candidate)

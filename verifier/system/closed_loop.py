@@ -19,6 +19,7 @@ from typing import Any
 from ..errors import InputError, ToolError
 from ..fmubuild.models import MODELS
 from ..names import did_you_mean
+from .default_system import SSP_NAME, build_into, cached_ssp
 from .model import Component, Connection, Connector, Parameter, SystemStructure, Unit
 from .ssp_write import write_ssp
 from .variables import (BASE_UNITS, read_model_description, read_variables, unit_definitions,
@@ -225,11 +226,9 @@ _DEFAULT_BUILD: dict[str, Path] = {}
 def default_ssp(build_dir: str | Path | None = None) -> Path:
     """The closed loop's SSP: ``fmus/build/BalancingRobot.ssp`` if ``verify build`` made it
     (current directory first, then the source tree), else the FMUs are built once into the
-    cache folder of :mod:`verifier.master.default_system` (the same folder for the same
+    cache folder of :mod:`verifier.system.default_system` (the same folder for the same
     sources in every process, built atomically). ``build_dir``: build into that folder
     instead (once per process)."""
-    from ..master.default_system import SSP_NAME, build_into, cached_ssp
-
     if build_dir is None:
         from ..fmubuild.builder import FMUS_DIR
         for candidate in (Path("fmus/build") / SSP_NAME, FMUS_DIR / "build" / SSP_NAME):
@@ -262,29 +261,20 @@ def model_parameters(components, vehicle=None, design=None) -> dict[str, Any]:
 _GAINS = ("controller.K_", "controller.M_", "controller.Ad_", "controller.Bd_", "controller.C_")
 
 
-def design_for_period(insts, scenario: Scenario, overrides, vehicle, design):
+def design_for_period(insts, settings: dict[str, Any], vehicle, design):
     """The design to use when a run changes ``controller.period``.
 
     The Controller's gains were designed for the period it was built with; running it at
     another period with those gains is a different, untested controller. So a run that sets
     the period without setting any gain gets the whole LQG re-derived at that period (from
     its vehicle and design inputs), exactly what ``verify build --period`` would compile in.
+    ``settings``: ``component.variable`` -> SI value of every parameter the run sets (None
+    for a value that cannot be read; it is reported with its field when applied).
     """
-    from ..scenario import override_value
-
     if "controller" not in insts:
         return design
-    keys: dict[str, Any] = dict(scenario.parameters)
-    for key, raw in (overrides or {}).items():
-        if key == "controller.period":
-            try:
-                keys[key] = override_value(raw)[0]
-            except ValueError:
-                return design  # reported with its field when the overrides are applied
-        else:
-            keys[key] = None
-    period = keys.get("controller.period")
-    if period is None or any(k.startswith(_GAINS) for k in keys):
+    period = settings.get("controller.period")
+    if period is None or any(k.startswith(_GAINS) for k in settings):
         return design
     from ..fmubuild.builder import resolve_vehicle
     from ..design import DesignInputs, design_controller
@@ -297,11 +287,11 @@ def design_for_period(insts, scenario: Scenario, overrides, vehicle, design):
 
 
 
-def run_model_values(insts, scenario, overrides, vehicle, design) -> dict[str, Any]:
+def run_model_values(insts, settings: dict[str, Any], vehicle, design) -> dict[str, Any]:
     """``component.variable`` -> value (in the FMU variable's unit) of the closed loop's
     parameters for another ``vehicle`` and/or ``design`` - with the controller re-derived
     when the run changes ``controller.period`` - or {} when neither is given."""
-    design = design_for_period(insts, scenario, overrides, vehicle, design)
+    design = design_for_period(insts, settings, vehicle, design)
     if vehicle is None and design is None:
         return {}
     return model_parameters(insts, vehicle, design)

@@ -23,22 +23,16 @@ import sys
 import tempfile
 from pathlib import Path
 
+from ..cachedir import CACHE_ENV, cache_root  # noqa: F401  (CACHE_ENV: the variable tests set)
+
 SSP_NAME = "BalancingRobot.ssp"
 HIFI_SSP_NAME = "BalancingRobotHiFi.ssp"   # the same loop on PlantHiFi (system: hifi)
-CACHE_ENV = "XDG_CACHE_HOME"
 _PACKAGE = Path(__file__).resolve().parents[1]          # verifier/
 
 #: source trees whose content determines the FMUs (relative to the repository root)
 _INPUT_DIRS = ("fmus", "verifier/fmubuild", "verifier/design", "verifier/model", "verifier/system")
-_INPUT_FILES = ("verifier/vehicle.py", "verifier/units.py", "verifier/data/vehicle.yaml",
-                "verifier/master/default_system.py")
+_INPUT_FILES = ("verifier/vehicle.py", "verifier/units.py", "verifier/data/vehicle.yaml")
 _VERSIONED = ("fmpy", "numpy", "scipy", "control", "slycot")
-
-
-def cache_root() -> Path:
-    """``$XDG_CACHE_HOME/balance-verifier`` or ``~/.cache/balance-verifier``."""
-    base = os.environ.get(CACHE_ENV, "").strip()
-    return (Path(base) if base else Path.home() / ".cache") / "balance-verifier"
 
 
 def build_key() -> str:
