@@ -35,17 +35,14 @@ class Signal:
 
 @dataclass(frozen=True)
 class Event:
-    """Something that happened during a run: ``kind`` is ``fallen``, ``error``, ``discard``,
-    ``fatal``, ``warning`` or ``info``; ``time`` is the simulation time [s]."""
+    """Something that happened during a run: ``kind`` is the stop (``fallen``, ``stopped``),
+    ``terminated``, ``error``, ``discard``, ``fatal``, ``warning`` or ``info``; ``time`` is
+    the simulation time [s]."""
 
     time: float
     kind: str
     component: str = ""
     message: str = ""
-
-    def as_dict(self) -> dict:
-        return {"time": self.time, "kind": self.kind, "component": self.component,
-                "message": self.message}
 
 
 @dataclass
