@@ -15,8 +15,12 @@ round 2...), so a change in machine load hits every configuration alike:
 * ``verify simulate --no-log`` and ``--log``, whole process;
 * ``simulate()`` in-process: the stepping loop (``RunResult.loop_cpu``), without and with
   the MCAP log, with the compiled kernel and with the Python reference loop;
-* ``verify requirements/`` (every shipped requirement file, ``--jobs 1``), and the same with
-  the version in ``--baseline DIR`` (a checkout of an earlier version) when given;
+* ``verify requirements/`` (every shipped requirement file, ``--jobs 1``); with
+  ``--baseline DIR`` (a checkout of an earlier version) this version and the baseline both
+  verify the baseline's requirement files, so both sides do the same work;
+
+The package's byte code is compiled first (as installing it does), for this version and the
+baseline alike.
 
 then the issue's targets next to the measured ratios, and the peak memory of ``verify
 simulate --log`` for ``--duration`` and ten times as long (it must not grow).
@@ -208,6 +212,15 @@ def _csv_config(path: Path, signals: list[str]) -> Path:
     return path
 
 
+def _byte_compile(root: Path) -> None:
+    """Write the byte code of ``root``'s ``verifier`` package, as installing a package does.
+    An editable install under ``PYTHONDONTWRITEBYTECODE=1`` (set on the project's machines)
+    never writes it, and each start would then compile the tool's modules from source
+    (about 0.1 s of CPU): that is not the tool's cost, and ecos is measured compiled too."""
+    import compileall
+    compileall.compile_dir(str(root / "verifier"), quiet=1)
+
+
 def _harness(work: Path) -> Path:
     from verifier.fmubuild.compiler import find_compiler
     exe = work / "harness"
@@ -234,6 +247,7 @@ def main() -> int:
     from verifier.master import default_ssp, export_scenario_ssp
     from verifier.scenario import scenario_from_text
 
+    _byte_compile(ROOT)
     work = Path(tempfile.mkdtemp(prefix="bench-master-"))
     steps = round(args.duration / 1e-3)
     scen_path = work / "sine.yaml"
@@ -297,11 +311,14 @@ def main() -> int:
     else:
         configs = [c for c in configs if not c[1].startswith("ecos")]
     if not args.no_requirements:
-        req = str(ROOT / "requirements")
-        configs.append(("verify requirements/ (--jobs 1)", "req",
+        # same work on both sides: with a baseline, both versions verify the baseline's own
+        # requirement files (a later version's files may use blocks the baseline refuses)
+        base = Path(args.baseline).resolve() if args.baseline else None
+        req = str((base or ROOT) / "requirements")
+        configs.append((f"verify {'baseline ' if base else ''}requirements/ (--jobs 1)", "req",
                         proc([*verify, req, "--jobs", "1", "--out", str(work / "rep")])))
-        if args.baseline:
-            base = Path(args.baseline).resolve()
+        if base is not None:
+            _byte_compile(base)
             env = dict(os.environ, PYTHONPATH=str(base))
 
             def baseline():
@@ -321,7 +338,8 @@ def main() -> int:
     med = {k: statistics.median(v) for k, v in samples.items()}
 
     print(f"sine scenario, {args.duration:g} s at 1 ms ({steps} steps), 4 FMUs, exported SSP; "
-          f"CPU time, median of {args.repeat} alternating rounds")
+          f"CPU time, median of {args.repeat} alternating rounds (load average "
+          f"{os.getloadavg()[0]:.1f} on {os.cpu_count()} cores; the tool's byte code compiled)")
     print(f"| run | CPU s | per 1 ms step | status |\n|---|---|---|---|")
     for name, key, _ in configs:
         per = f"{1e6 * med[key] / steps:.1f} us" if not key.startswith("req") else "-"
