@@ -196,6 +196,19 @@ def test_an_edited_verdict_is_refused(swept, tmp_path):
            "requirement 'tilt-tight' failed")
 
 
+def test_results_written_before_the_figure_files_still_render(swept, tmp_path):
+    out = _copy(swept, tmp_path)
+    res = json.loads((out / "results.json").read_text())
+    del res["figures"]
+    (out / "results.json").write_text(json.dumps(res, indent=2))
+    cp = _report(str(out / "results.json"))
+    assert cp.returncode == 0 and "names no figure files" in cp.stderr, cp.stderr
+    page = (out / "index.html").read_text()
+    # only the margin against the swept value, drawn from results.json's own numbers
+    assert page.count("data:image/png;base64,") == 1
+    assert (out / "report.md").read_bytes() == (swept / "report.md").read_bytes()
+
+
 def test_a_missing_or_altered_figure_is_refused(swept, tmp_path):
     out = _copy(swept, tmp_path)
     res = json.loads((out / "results.json").read_text())

@@ -12,6 +12,7 @@ The verdict itself is in the reports and in ``verify``'s exit code, not in this 
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 
@@ -25,7 +26,13 @@ def add_arguments(parser) -> None:
 
 def run(args) -> int:
     """Render the reports of ``args.results``; 0 when written."""
-    from ..report.render import render_results
-    written = render_results(args.results, args.out)
+    from ..report.render import render
+    from ..report.results import SCHEMA
+    from ..report.results_file import read_results
+    res, figures = read_results(args.results)
+    written = render(res, figures, Path(args.out) if args.out else Path(args.results).parent)
     print(f"reports in {written[0].parent}/: {', '.join(p.name for p in written)}")
+    if res["schema"] == SCHEMA and "figures" not in res:
+        print("note: this results.json names no figure files (an earlier version wrote it): "
+              "index.html is without the signal plots", file=sys.stderr)
     return 0
