@@ -12,6 +12,7 @@
 #include <math.h>
 
 #include "fmu_glue.h"
+#include "fmu_steps.h"
 
 static void measure(const ModelVariables *p, double y[3])
 {
@@ -81,25 +82,14 @@ fmi2Status model_init(ModelInstance *m)
     return fmi2OK;
 }
 
-/* Work per fmi2DoStep is bounded: a step that would take more samples is refused with
- * fmi2Error before any is taken (a huge h or a tiny period cannot hang the importer).
- * Documented in README.md (FMUs). */
-#define MAX_SAMPLES_PER_STEP 1000000
-
 fmi2Status model_step(ModelInstance *m, fmi2Real t, fmi2Real h)
 {
-    const double T = m->v.period, eps = 1e-7 * T;
+    const double T = m->v.period;
+    double ts;
     if (check(m) != fmi2OK) return fmi2Error;
-    /* samples this step would take, counted before any is: beyond the bound nothing runs */
-    const double due = (t + h - eps - m->start_time) / T - (double)m->s.next_k;
-    if (!(due <= MAX_SAMPLES_PER_STEP)) {
-        fmu_log(m, fmi2Error, "Controller: step %g s needs %.3g samples of period %g s, more "
-                "than the maximum %d per fmi2DoStep", h, due, T, MAX_SAMPLES_PER_STEP);
+    if (!samples_within_bound(m, "Controller", "period", T, m->s.next_k, t, h))
         return fmi2Error;
-    }
-    for (;;) {
-        const double ts = m->start_time + (double)m->s.next_k * T;
-        if (!(ts <= t + h + eps)) break;
+    while (sample_due(m, T, m->s.next_k, t + h, &ts)) {
         control_sample(&m->v, &m->s);
         m->s.next_k++;
     }

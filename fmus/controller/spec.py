@@ -16,7 +16,7 @@ import numpy as np
 
 from verifier.fmubuild.fmi_units import ratio_unit
 from verifier.fmubuild.spec import (InternalField, ModelSpec, Variable, int_input, output, param,
-                                 real_input)
+                                    real_input, vehicle_param)
 
 STATE_NAMES = ("x_t", "theta", "x_t_dot", "theta_dot")
 STATE_UNITS = ("m", "rad", "m/s", "rad/s")
@@ -92,14 +92,12 @@ def spec(vehicle, design) -> ModelSpec:
         param("full_state", False, None,
               "true: full state feedback from the Real state inputs (section V, no estimator); "
               "false: LQG from the sensor readings"),
-        param("encoder_resolution", v.encoder_resolution, "rad",
-              "Motor-shaft angle per encoder count (eq 30)", gt=0.0),
+        vehicle_param(v, "encoder_resolution", "Motor-shaft angle per encoder count (eq 30)"),
         param("gear_ratio", v.gear_ratio, "1", "Motor revolutions per wheel revolution",
               gt=0.0),
-        param("r_w", v.r_w, "m", "Wheel radius", gt=0.0),
-        param("gyro_sensitivity", v.gyro_sensitivity, "s/rad", "Gyro LSB per rad/s", gt=0.0),
-        param("accel_sensitivity", v.accel_sensitivity, "s2/m", "Accelerometer LSB per m/s^2",
-              gt=0.0),
+        vehicle_param(v, "r_w", "Wheel radius"),
+        vehicle_param(v, "gyro_sensitivity", "Gyro LSB per rad/s"),
+        vehicle_param(v, "accel_sensitivity", "Accelerometer LSB per m/s^2"),
         *gains,
         param("xhat0_x_t", 0.0, "m", "Initial prediction xhat_0|-1 of x_t", c_field="xhat0[0]"),
         param("xhat0_theta", 0.0, "rad", "Initial prediction of theta", c_field="xhat0[1]"),

@@ -20,6 +20,7 @@
 #include <math.h>
 
 #include "fmu_glue.h"
+#include "fmu_steps.h"
 
 #define PI 3.14159265358979323846
 
@@ -138,7 +139,7 @@ fmi2Status model_init(ModelInstance *m)
 fmi2Status model_step(ModelInstance *m, fmi2Real t, fmi2Real h)
 {
     const ModelVariables *p = &m->v;
-    double n_real, dt;
+    double dt;
     long n, i;
     (void)t;
     if (!isfinite(p->torque_cmd) || !isfinite(p->push_force)) {
@@ -148,28 +149,14 @@ fmi2Status model_step(ModelInstance *m, fmi2Real t, fmi2Real h)
     m->s.u_cmd = p->torque_cmd;
     m->s.u_push = p->push_force;
     if (!(p->tau_m > 0.0)) m->s.x[TM] = p->torque_cmd;  /* ideal actuator */
-    /* the small margin keeps h = k * max_step from rounding up to k + 1 sub-steps */
-    n_real = ceil(h / p->max_step * (1.0 - 1e-12));
-    if (n_real < 1.0) n_real = 1.0;
-    if (!(n_real <= PLANT_MAX_SUBSTEPS)) {
-        fmu_log(m, fmi2Error, "Plant: step %g s needs %.3g RK4 sub-steps of max_step %g s, "
-                "more than the maximum %d per fmi2DoStep (reduce the step or raise max_step)",
-                h, n_real, p->max_step, PLANT_MAX_SUBSTEPS);
-        return fmi2Error;
-    }
-    n = (long)n_real;
+    n = substep_count(m, "Plant", h, p->max_step, PLANT_MAX_SUBSTEPS);
+    if (n == 0) return fmi2Error;
     dt = h / (double)n;
     for (i = 0; i < n; i++) {
         rk4(p, m->s.x, m->s.u_cmd, m->s.u_push, dt);
         ground_impact(m);
     }
-    for (i = 0; i < N_STATES; i++) {
-        if (!isfinite(m->s.x[i])) {
-            fmu_log(m, fmi2Error, "Plant: the state is no longer finite; reduce max_step");
-            return fmi2Error;
-        }
-    }
-    return fmi2OK;
+    return states_finite(m, "Plant", m->s.x, N_STATES);
 }
 
 void model_outputs(ModelInstance *m)

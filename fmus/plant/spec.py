@@ -6,7 +6,8 @@ vehicle only changes parameters. See model.c for the equations.
 
 from __future__ import annotations
 
-from verifier.fmubuild.spec import InternalField, ModelSpec, local, output, param, real_input
+from verifier.fmubuild.spec import (InternalField, ModelSpec, local, output, param, real_input,
+                                    vehicle_param)
 
 STATES = ("x_t", "theta", "x_t_dot", "theta_dot", "T_m")
 
@@ -27,25 +28,22 @@ def spec(vehicle, design=None) -> ModelSpec:
         real_input("push_force", 0.0, "N",
                    "Horizontal push F on the chassis (at the centre of mass, see push_model)"),
         # -- parameters: vehicle (Table I, section IV-D) ----------------------------------
-        param("m_b", v.m_b, "kg", "Chassis mass (Table I)", gt=0.0),
-        param("I_b", v.I_b, "kg.m2", "Chassis inertia about the wheel axis (Table I)", min=0.0),
-        param("l", v.l, "m", "Axle to chassis centre of mass (Table I)", gt=0.0),
-        param("r_w", v.r_w, "m", "Wheel radius (Table I)", gt=0.0),
-        param("m_w", v.m_w, "kg", "Mass of one wheel (Table I)", min=0.0),
-        param("I_w", v.I_w, "kg.m2", "Inertia of one wheel about its axis (Table I)", min=0.0),
-        param("b_w", v.b_w, "N.m.s/rad", "Wheel-ground damping per wheel (Table I, eq 10)",
-              min=0.0),
-        param("g", v.g, "m/s2", "Gravity"),
+        vehicle_param(v, "m_b", "Chassis mass (Table I)"),
+        vehicle_param(v, "I_b", "Chassis inertia about the wheel axis (Table I)"),
+        vehicle_param(v, "l", "Axle to chassis centre of mass (Table I)"),
+        vehicle_param(v, "r_w", "Wheel radius (Table I)"),
+        vehicle_param(v, "m_w", "Mass of one wheel (Table I)"),
+        vehicle_param(v, "I_w", "Inertia of one wheel about its axis (Table I)"),
+        vehicle_param(v, "b_w", "Wheel-ground damping per wheel (Table I, eq 10)"),
+        vehicle_param(v, "g", "Gravity"),
         param("n_motors", float(v.n_motors), "1",
               "Number of wheels, each driven by one motor (2 in eq 14)", min=1.0),
         param("gear_ratio", v.gear_ratio, "1", "Motor revolutions per wheel revolution (1:34)"),
-        param("tau_m", v.tau_m, "s",
-              "Torque modulator time constant (eq 39); 0 applies the command at once", min=0.0),
-        param("torque_max", v.torque_max, "N.m",
-              "Saturation of the total wheel torque |T_w| (both motors)", min=0.0),
-        param("imu_distance", v.imu_distance, "m", "IMU distance from the axle along the chassis"),
-        param("ground_angle", v.ground_angle, "rad",
-              "|theta| at which the chassis touches the ground", gt=0.0),
+        vehicle_param(v, "tau_m",
+                      "Torque modulator time constant (eq 39); 0 applies the command at once"),
+        vehicle_param(v, "torque_max", "Saturation of the total wheel torque |T_w| (both motors)"),
+        vehicle_param(v, "imu_distance", "IMU distance from the axle along the chassis"),
+        vehicle_param(v, "ground_angle", "|theta| at which the chassis touches the ground"),
         param("ground_contact", True, None,
               "true: the chassis stops on the ground at |theta| = ground_angle (inelastic) and "
               "'fallen' latches; false: no ground, the pendulum may swing through (Fig 2)"),

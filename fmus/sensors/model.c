@@ -19,6 +19,7 @@
 #include <math.h>
 
 #include "fmu_glue.h"
+#include "fmu_steps.h"
 
 #define PI 3.14159265358979323846
 enum { OUT_COUNTS = 0, OUT_GYRO = 1, OUT_AX = 2, OUT_AZ = 3 };
@@ -186,27 +187,16 @@ fmi2Status model_init(ModelInstance *m)
     return fmi2OK;
 }
 
-/* Work per fmi2DoStep is bounded: a step that would take more samples is refused with
- * fmi2Error before any is taken (a huge h or a tiny sample_period cannot hang the importer).
- * Documented in README.md (FMUs). */
-#define MAX_SAMPLES_PER_STEP 1000000
-
 fmi2Status model_step(ModelInstance *m, fmi2Real t, fmi2Real h)
 {
     const ModelVariables *p = &m->v;
     ModelInternal *s = &m->s;
-    const double Ts = p->sample_period, eps = 1e-7 * Ts;
+    const double Ts = p->sample_period;
+    double ts;
     if (check(m) != fmi2OK) return fmi2Error;
-    /* samples this step would take, counted before any is: beyond the bound nothing runs */
-    const double due = (t + h + eps - m->start_time) / Ts - (double)s->next_k;
-    if (!(due <= MAX_SAMPLES_PER_STEP)) {
-        fmu_log(m, fmi2Error, "Sensors: step %g s needs %.3g samples of sample_period %g s, more "
-                "than the maximum %d per fmi2DoStep", h, due, Ts, MAX_SAMPLES_PER_STEP);
+    if (!samples_within_bound(m, "Sensors", "sample_period", Ts, s->next_k, t, h))
         return fmi2Error;
-    }
-    for (;;) {
-        const double ts = m->start_time + (double)s->next_k * Ts;
-        if (!(ts <= t + h + eps)) break;
+    while (sample_due(m, Ts, s->next_k, t + h, &ts)) {
         take_sample(p, s, ts);
         s->next_k++;
     }

@@ -10,7 +10,8 @@ amplitude spectral density integrated over the Nyquist band of the sample rate
 
 from __future__ import annotations
 
-from verifier.fmubuild.spec import InternalField, ModelSpec, output, param, real_input
+from verifier.fmubuild.spec import (InternalField, ModelSpec, output, param, real_input,
+                                    vehicle_param)
 
 GYRO = ("imu_omega", "gyro_sensitivity", "gyro_full_scale", "gyro_noise_density", "gyro_bias",
         "gyro_dynamics", "gyro_natural_frequency", "gyro_damping", "noise", "seed",
@@ -31,9 +32,8 @@ def spec(vehicle, design=None) -> ModelSpec:
         # -- parameters -------------------------------------------------------------------
         param("sample_period", 1.0 / v.accel_sample_rate, "s",
               "Sample period of all sensors; samples at t0 + k sample_period", gt=0.0),
-        param("encoder_resolution", v.encoder_resolution, "rad",
-              "Delta of eq 30: motor-shaft angle per count", gt=0.0),
-        param("gyro_sensitivity", v.gyro_sensitivity, "s/rad", "Gyro LSB per rad/s", gt=0.0),
+        vehicle_param(v, "encoder_resolution", "Delta of eq 30: motor-shaft angle per count"),
+        vehicle_param(v, "gyro_sensitivity", "Gyro LSB per rad/s"),
         param("gyro_full_scale", v.gyro_full_scale, "rad/s",
               "Gyro full-scale range; readings saturate here and at the int16 limits", gt=0.0),
         param("gyro_noise_density", v.gyro_noise_density, "rad/s/sqrt(Hz)",
@@ -46,8 +46,7 @@ def spec(vehicle, design=None) -> ModelSpec:
         param("gyro_natural_frequency", v.gyro_natural_frequency, "Hz",
               "Natural frequency of the gyro's mass-spring mode (eq 34)", gt=0.0),
         param("gyro_damping", v.gyro_damping, "1", "Damping ratio of eq 34", gt=0.0),
-        param("accel_sensitivity", v.accel_sensitivity, "s2/m",
-              "Accelerometer LSB per m/s^2", gt=0.0),
+        vehicle_param(v, "accel_sensitivity", "Accelerometer LSB per m/s^2"),
         param("accel_full_scale", v.accel_full_scale, "m/s2",
               "Accelerometer full-scale range; readings saturate here and at the int16 limits",
               gt=0.0),

@@ -25,6 +25,8 @@ from .package import write_fmu
 from .spec import ModelSpec
 
 GLUE_FILES = ("fmu_glue.c", "fmu_glue.h")
+#: fmus/common/: model-side helpers several models include (shipped in every FMU's sources/)
+COMMON_FILES = ("fmu_steps.h",)
 FMI_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
 
 
@@ -67,9 +69,10 @@ def model_spec(name: str, vehicle: Vehicle, design=None) -> ModelSpec:
 def fmu_files(spec: ModelSpec, model_dir: Path) -> tuple[str, dict[str, bytes]]:
     """GUID and the text files of the FMU (modelDescription.xml and sources/)."""
     glue = {name: (FMUS_DIR / "glue" / name).read_text("utf-8") for name in GLUE_FILES}
+    common = {name: (FMUS_DIR / "common" / name).read_text("utf-8") for name in COMMON_FILES}
     model_sources = {name: (model_dir / name).read_text("utf-8") for name in spec.sources}
-    guid = spec.guid(*glue.values(), *model_sources.values())
-    sources = {**glue, **model_sources, "model_variables.h": header_text(spec, guid)}
+    guid = spec.guid(*glue.values(), *common.values(), *model_sources.values())
+    sources = {**glue, **common, **model_sources, "model_variables.h": header_text(spec, guid)}
     headers = fmi_headers_dir()
     for name in FMI_HEADERS:
         sources[name] = (headers / name).read_text("utf-8")

@@ -237,6 +237,35 @@ def param(name: str, start, unit: str | None, description: str, *, type: str | N
                     c_field=c_field)
 
 
+
+#: Unit and bounds of each vehicle-file quantity that FMUs declare as a parameter, in one
+#: place, so every FMU declares it alike; the start value is the vehicle's attribute of the
+#: same name, the description is each model's own (what the quantity means there).
+#: (gear_ratio is not here: the Controller declares it > 0, Plant and PlantHiFi unbounded.)
+VEHICLE_QUANTITIES = {
+    "m_b": ("kg", {"gt": 0.0}),
+    "I_b": ("kg.m2", {"min": 0.0}),
+    "l": ("m", {"gt": 0.0}),
+    "r_w": ("m", {"gt": 0.0}),
+    "m_w": ("kg", {"min": 0.0}),
+    "I_w": ("kg.m2", {"min": 0.0}),
+    "b_w": ("N.m.s/rad", {"min": 0.0}),
+    "g": ("m/s2", {}),
+    "tau_m": ("s", {"min": 0.0}),
+    "torque_max": ("N.m", {"min": 0.0}),
+    "imu_distance": ("m", {}),
+    "ground_angle": ("rad", {"gt": 0.0}),
+    "encoder_resolution": ("rad", {"gt": 0.0}),
+    "gyro_sensitivity": ("s/rad", {"gt": 0.0}),
+    "accel_sensitivity": ("s2/m", {"gt": 0.0}),
+}
+
+
+def vehicle_param(vehicle, name: str, description: str) -> Variable:
+    """The parameter ``name`` of :data:`VEHICLE_QUANTITIES`, started at ``vehicle.<name>``."""
+    unit, bounds = VEHICLE_QUANTITIES[name]
+    return param(name, getattr(vehicle, name), unit, description, **bounds)
+
 def real_input(name: str, start: float, unit: str, description: str) -> Variable:
     return Variable(name, "Real", "input", "continuous", description, start=float(start), unit=unit)
 
