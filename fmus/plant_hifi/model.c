@@ -29,6 +29,7 @@
 #include <string.h>
 
 #include "fmu_glue.h"
+#include "fmu_steps.h"
 
 #define PI 3.14159265358979323846
 /* Hard bound of sub-steps in one fmi2DoStep (10 s at the default max_step of 0.1 ms). */
@@ -424,7 +425,7 @@ fmi2Status model_init(ModelInstance *m)
 fmi2Status model_step(ModelInstance *m, fmi2Real t, fmi2Real h)
 {
     const ModelVariables *p = &m->v;
-    double n_real, dt;
+    double dt;
     long n, i;
     (void)t;
     if (!isfinite(p->torque_cmd) || !isfinite(p->push_force)) {
@@ -435,29 +436,15 @@ fmi2Status model_step(ModelInstance *m, fmi2Real t, fmi2Real h)
     m->s.u_push = p->push_force;
     if (!p->dc_motor && !(p->tau_m > 0.0))   /* ideal actuator */
         m->s.x[TM1] = m->s.x[TM2] = 0.5 * p->torque_cmd;
-    /* the small margin keeps h = k * max_step from rounding up to k + 1 sub-steps */
-    n_real = ceil(h / p->max_step * (1.0 - 1e-12));
-    if (n_real < 1.0) n_real = 1.0;
-    if (n_real > HIFI_MAX_SUBSTEPS) {
-        fmu_log(m, fmi2Error, "PlantHiFi: a step of %g s needs %.0f sub-steps of max_step = %g s, "
-                "more than the limit of %d; use a shorter communication step or a larger "
-                "max_step", h, n_real, p->max_step, HIFI_MAX_SUBSTEPS);
-        return fmi2Error;
-    }
-    n = (long)n_real;
+    n = substep_count(m, "PlantHiFi", h, p->max_step, HIFI_MAX_SUBSTEPS);
+    if (n == 0) return fmi2Error;
     dt = h / (double)n;
     for (i = 0; i < n; i++) {
         advance_currents(p, m->s.x, m->s.u_cmd, dt);
         rk4(p, m->s.x, m->s.u_cmd, m->s.u_push, dt);
         ground_impact(m);
     }
-    for (i = 0; i < N_STATES; i++) {
-        if (!isfinite(m->s.x[i])) {
-            fmu_log(m, fmi2Error, "PlantHiFi: the state is no longer finite; reduce max_step");
-            return fmi2Error;
-        }
-    }
-    return fmi2OK;
+    return states_finite(m, "PlantHiFi", m->s.x, N_STATES);
 }
 
 void model_outputs(ModelInstance *m)
