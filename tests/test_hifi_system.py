@@ -95,3 +95,79 @@ def test_unknown_system_name_is_a_missing_file(tmp_path, capsys):
     path.write_text(REQ.format(id="x", extra="system: hifii"))
     assert main([str(path), "--out", str(tmp_path / "o")]) == 2
     assert "system file not found" in capsys.readouterr().err
+
+
+# -- vehicle overrides and campaign samples reach PlantHiFi --------------------------------
+
+HIFI_REQ = REQ.format(id="hifi_vehicle", extra="system: hifi\n{vehicle}").replace(
+    "  seed: 1\n", "  seed: 1\n{parameters}")
+
+
+def _hifi_run(tmp_path, name, vehicle="", parameters="", varied=None):
+    from verifier.requirements.runs import simulate_scenario
+    path = tmp_path / f"{name}.yaml"
+    path.write_text(HIFI_REQ.replace("{vehicle}", vehicle).replace("{parameters}", parameters))
+    rf = load_requirement_file(path)
+    return simulate_scenario(rf, rf.scenario, None, varied=varied)
+
+
+def test_hifi_section_of_a_vehicle_override_reaches_planthifi(tmp_path):
+    """A ``hifi:`` value of a file's ``vehicle:`` block and of a campaign sample gives the
+    run that setting the PlantHiFi parameter itself gives (scenario.parameters, a path that
+    bypasses the vehicle), and differs from the nominal run."""
+    via_vehicle = _hifi_run(tmp_path, "vehicle", vehicle="vehicle: {hifi: {winding_resistance: 10 ohm}}")
+    via_sample = _hifi_run(tmp_path, "sample", varied={"vehicle.hifi.winding_resistance": "10 ohm"})
+    direct = _hifi_run(tmp_path, "direct",
+                       parameters="  parameters: {plant.resistance: 10 ohm}\n")
+    nominal = _hifi_run(tmp_path, "nominal")
+    assert via_vehicle.parameters["plant.resistance"] == 10.0
+    assert via_sample.parameters["plant.resistance"] == 10.0
+    theta = {k: r["plant.theta"].values for k, r in
+             (("vehicle", via_vehicle), ("sample", via_sample), ("direct", direct),
+              ("nominal", nominal))}
+    assert (theta["vehicle"] == theta["direct"]).all()
+    assert (theta["sample"] == theta["direct"]).all()
+    assert abs(theta["nominal"] - theta["direct"]).max() > 1e-3   # the stronger back-EMF damping shows
+
+
+def test_hifi_system_is_re_exported_with_a_scenario_and_baked(tmp_path):
+    """export_scenario_ssp on BalancingRobotHiFi.ssp keeps PlantHiFi as the plant and bakes
+    the scenario and a PlantHiFi parameter into its start values: fmpy's SSP simulator,
+    which reads no SSV parameter binding, reproduces our run of the original package (its
+    row k is our step k + 1 under Jacobi; it starts from rest, as fmpy does not resolve the
+    outputs at t0 for the controller's first sample, tests/test_ssp_engines.py)."""
+    import numpy as np
+    from fmpy import read_model_description
+    from fmpy.ssp.simulation import simulate_ssp
+
+    from verifier.master import export_scenario_ssp, simulate
+    from verifier.requirements.runs import system_ssp
+    from verifier.scenario import scenario_from_text
+    from verifier.system.ssp_read import read_ssp
+
+    scenario = scenario_from_text("""
+scenario:
+  duration: 1.5 s
+  setpoint: {kind: step, time: 0.2 s, final: 0.1 m}
+  push: {time: 1 s, force: 1 N, duration: 0.1 s}
+  parameters:
+    controller.full_state: true
+    sensors.noise: false
+""")
+    hifi = system_ssp("hifi")
+    out = export_scenario_ssp(scenario, tmp_path / "HiFi.ssp", ssp=hifi,
+                              parameters={"plant.backlash": "3 deg"})
+    system = read_ssp(out, tmp_path / "x")
+    assert system.name == "BalancingRobotHiFi"
+    plant = read_model_description(str(system.components["plant"].fmu_path))
+    assert plant.modelName == "PlantHiFi"
+    start = {v.name: v.start for v in plant.modelVariables}
+    assert float(start["backlash"]) == pytest.approx(np.radians(3.0), rel=1e-12)
+    fm = simulate_ssp(str(out), stop_time=1.5, step_size=1e-3)
+    ours = simulate(scenario, ssp=hifi, scheme="jacobi", parameters={"plant.backlash": "3 deg"})
+    nominal = simulate(scenario, ssp=hifi, scheme="jacobi")
+    n = 990   # before the push edge at 1 s (fmpy's accumulated time may move it a step)
+    for name in ("plant.x_t", "plant.theta", "plant.wheel_angle_1", "controller.torque_cmd"):
+        np.testing.assert_array_equal(fm[name][:n].astype(float),
+                                      ours[name].values[1:n + 1].astype(float), err_msg=name)
+    assert np.abs(ours["plant.theta"].values - nominal["plant.theta"].values).max() > 1e-5

@@ -70,7 +70,9 @@ def export_scenario_ssp(scenario: Scenario | str | Path, out_path: str | Path, *
                 raise InputError(f"component '{name}' is not part of the closed loop; only the "
                                  "project's system can be re-exported with a scenario",
                                  file=str(base))
-            fmus[closed_loop.COMPONENTS[name]] = comp.fmu_path
+            # by model name: the plant component is Plant or PlantHiFi (system: hifi)
+            fmus[closed_loop.component_model({name: comp.fmu_path}, name)] = comp.fmu_path
+        loop = closed_loop.system_of(fmus)
         values = {f"{c.name}.{p.name}": p.value for c in system.components.values()
                   for p in c.parameters.values()}
         values.update(scenario_parameters(scenario))
@@ -78,7 +80,7 @@ def export_scenario_ssp(scenario: Scenario | str | Path, out_path: str | Path, *
         if bake:
             fmus = bake_start_values(fmus, values, tmp / "baked")
         return closed_loop.export_ssp(fmus, out_path, values, start_time=scenario.start,
-                                      stop_time=scenario.stop)
+                                      stop_time=scenario.stop, system=loop)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
 

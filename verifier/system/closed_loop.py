@@ -67,6 +67,16 @@ def system_plant(system: str) -> str:
     return SYSTEMS[system][1]
 
 
+def system_of(fmus) -> str:
+    """The key of SYSTEMS whose plant model is among ``fmus`` (``{"PlantHiFi": path, ...}``;
+    ``default`` when none is)."""
+    stems = {(Path(k).stem if k.endswith(".fmu") else k).lower() for k in fmus}
+    for key, (_, plant) in SYSTEMS.items():
+        if key != "default" and plant.lower() in stems:
+            return key
+    return "default"
+
+
 def closed_loop_fmus(fmus: dict, system: str = "default") -> dict[str, Path]:
     """Instance name -> FMU path of the closed loop ``system`` from ``fmus`` as
     ``build_fmus`` returns them (``{"Plant": path, "PlantHiFi": path, ...}``) or by instance
@@ -240,17 +250,40 @@ def default_ssp(build_dir: str | Path | None = None) -> Path:
     return _DEFAULT_BUILD[key]
 
 
+def component_model(components, inst: str) -> str | None:
+    """The project FMU model of instance ``inst`` in ``components`` (None if absent).
+
+    ``components``: instance names (then ``plant`` is Plant), or a mapping of instance
+    names to loaded FMUs (``.md``) or FMU paths, whose model name tells the plant of the
+    system apart (Plant or PlantHiFi: ``system: hifi`` must get PlantHiFi's parameters, the
+    ``hifi:`` section of its vehicle among them)."""
+    if inst not in components:
+        return None
+    model = COMPONENTS[inst]
+    if isinstance(components, dict):
+        item = components[inst]
+        md = getattr(item, "md", None)
+        if md is None and isinstance(item, (str, Path)):
+            md = read_model_description(str(item), validate=False)
+        name = getattr(md, "modelName", None)
+        if inst == "plant" and name in _PLANT_MODELS.values():
+            model = name
+    return model
+
+
 def model_parameters(components, vehicle=None, design=None) -> dict[str, Any]:
     """Parameter values of the project's FMUs for another ``vehicle`` and/or ``design`` (the
     start values their specs would give), so a run can use them without rebuilding.
-    ``components``: the instance names present in the system."""
+    ``components``: the instance names present in the system, or instance name -> loaded
+    FMU or path (see :func:`component_model`)."""
     from ..fmubuild.builder import model_spec, resolve_design, resolve_vehicle
 
     v = resolve_vehicle(vehicle)
     d = resolve_design(v, design)
     out: dict[str, Any] = {}
-    for inst, model in COMPONENTS.items():
-        if inst not in components or model == "Scenario":
+    for inst in COMPONENTS:
+        model = component_model(components, inst)
+        if model is None or model == "Scenario":
             continue
         for var in model_spec(model, v, d).variables:
             if var.causality == "parameter":
