@@ -210,6 +210,52 @@ def test_slip_with_ample_friction_follows_the_rolling_model(fmus):
     assert np.max(np.abs(roll["theta"] - slip["theta"])) < 2e-2 * np.max(np.abs(roll["theta"]))
 
 
+# -- ground compliance --------------------------------------------------------------------------
+@pytest.mark.parametrize("z0", [5e-5, 4e-4], ids=["in contact", "bouncing"])
+def test_ground_compliance_sinks_by_the_weight_and_rings_at_the_damped_frequency(fmus, v, z0):
+    """Upright and at rest, the vehicle (mass m = m_b + 2 m_w) on two contacts of stiffness k
+    and damping c: m z'' = -2 k z - 2 c z' - m g. Static sinking m g / (2 k); released z0 above
+    it, z - z_eq = z0 exp(-s t) (cos w_d t + s / w_d sin w_d t), s = c / m,
+    w_d = sqrt(2 k / m - s^2), while both contacts push (z0 below the static sinking). From
+    higher up the wheels leave the ground (N = 0) and the vehicle falls freely, z'' = -g."""
+    hf = v.hifi
+    k, c, m = hf.ground_stiffness, hf.ground_damping, v.m_b + 2 * v.m_w
+    z_eq = -m * v.g / (2 * k)
+    h, n = 1e-4, 3000
+    r = _run(fmus["PlantHiFi"], ["axle_height", "axle_vertical_speed", "normal_force_1",
+                                 "normal_force_2", "theta", "imu_az"], n, h,
+             **dict(REDUCED, ground_compliance=True, ground_z0=z0, ground_contact=False,
+                    max_step=2.5e-5))
+    t, z = r["time"], r["axle_height"]
+    assert np.all(r["theta"] == 0.0)
+    if z0 < -z_eq:
+        s = c / m
+        wd = math.sqrt(2 * k / m - s * s)
+        exact = z_eq + z0 * np.exp(-s * t) * (np.cos(wd * t) + s / wd * np.sin(wd * t))
+        np.testing.assert_allclose(z, exact, rtol=0, atol=1e-6 * z0)
+        # the weight on the two contacts, shared equally
+        np.testing.assert_allclose(r["normal_force_1"][-1], m * v.g / 2, rtol=1e-3)
+        assert r["normal_force_1"][-1] == r["normal_force_2"][-1]
+        # the accelerometer feels the bounce: specific force g + z'' along the upright axis
+        zdd = -(2 * k * (z - z_eq) + 2 * c * r["axle_vertical_speed"]) / m
+        np.testing.assert_allclose(r["imu_az"], v.g + zdd, rtol=0, atol=1e-9 * v.g)
+        assert np.abs(zdd).max() > 0.5 * (2 * k / m) * z0
+    else:
+        air = (r["normal_force_1"] == 0.0) & (z > 0)
+        assert air.any()
+        # ballistic while in the air: z'' = -g (second differences of the samples)
+        i = np.nonzero(air[1:-1] & air[:-2] & air[2:])[0] + 1
+        zdd = (z[i + 1] - 2 * z[i] + z[i - 1]) / h ** 2
+        np.testing.assert_allclose(zdd, -v.g, rtol=1e-6)
+    assert z[-1] == pytest.approx(z_eq, rel=2e-2)   # settled on the static sinking
+
+
+def test_ground_compliance_off_leaves_the_ground_rigid(fmus):
+    r = _run(fmus["PlantHiFi"], ["axle_height", "axle_vertical_speed"], 200, 1e-3,
+             **dict(REDUCED, theta0=0.1, ground_z0=1e-3, ground_contact=False))
+    assert np.all(r["axle_height"] == 0.0) and np.all(r["axle_vertical_speed"] == 0.0)
+
+
 # -- DC motor, gearbox -------------------------------------------------------------------------
 def _bench(fmus, rig, n, h=1e-3, **params):
     names = ["wheel_speed_1", "wheel_speed_2", "wheel_torque_1", "wheel_torque_2",

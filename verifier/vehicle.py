@@ -104,6 +104,8 @@ class HiFi:
     gear_stiffness: float         #: mesh stiffness at the output [N m/rad]
     gear_damping: float           #: mesh damping at the output [N m s/rad]
     motor_spread: float           #: relative k_t/k_e spread between the motors [-]
+    ground_stiffness: float       #: vertical stiffness of one wheel-ground contact [N/m]
+    ground_damping: float         #: vertical damping of one wheel-ground contact [N s/m]
 
 
 #: key in the ``hifi:`` section -> (field, unit, bound)
@@ -128,6 +130,8 @@ _HIFI_SCHEMA: dict[str, tuple[str, str, str]] = {
     "gear_stiffness": ("gear_stiffness", "N*m/rad", ">0"),
     "gear_damping": ("gear_damping", "N*m*s/rad", ">=0"),
     "motor_spread": ("motor_spread", "", ">=0"),
+    "ground_stiffness": ("ground_stiffness", "N/m", ">0"),
+    "ground_damping": ("ground_damping", "N*s/m", ">=0"),
 }
 
 

@@ -18,6 +18,10 @@
  *  - rotor_inertia: J_r = G^2 J_m on the relative angle phi_i - theta (rigid gearbox) or on its
  *    own angle alpha_i (backlash > 0), with a dead band of +-backlash/2 and a mesh spring-damper.
  *  - gear_coulomb: tau_c tanh(w_rel / w_c) against the gearbox's relative motion.
+ *  - ground_compliance: the axle height z is a degree of freedom on a spring-damper per wheel
+ *    contact, N_c = max(0, -k z - c zd) each (both wheels sink alike: no roll freedom, the roll
+ *    balance still splits the load); z = 0 is the unloaded ground, the run starts at the static
+ *    sinking -(m_b + 2 m_w) g / (2 k) plus ground_z0. Off: z = 0 and N from the dynamics.
  *
  * Inputs are held over a communication step. The step is integrated in n = ceil(h/max_step)
  * equal sub-steps, at most HIFI_MAX_SUBSTEPS (else fmi2Error): each sub-step first advances the
@@ -38,10 +42,11 @@
 enum {
     S = 0, PX, PY, PSI, TH, PH1, PH2, AL1, AL2,
     V, W, THD, PHD1, PHD2, ALD1, ALD2,
-    TM1, TM2, I1, I2, N_STATES
+    TM1, TM2, I1, I2, Z, ZD, N_STATES
 };
-/* indices into u = [v, w, thd, phd1, phd2] */
-enum { UV = 0, UW, UTH, UP1, UP2, NU };
+/* indices into u = [v, w, thd, phd1, phd2, zd]; zd (the axle's vertical speed) moves only
+ * with ground_compliance, else its row is left out of every solve */
+enum { UV = 0, UW, UTH, UP1, UP2, UZ, NU };
 
 typedef struct {
     double ud[NU];      /* accelerations */
@@ -157,6 +162,10 @@ static void derivatives(const ModelVariables *p, const double x[N_STATES], doubl
     const double v = x[V], w = x[W], thd = x[THD];
     double phd[2] = {x[PHD1], x[PHD2]};
     double M[NU][NU], f[NU], N0[2], nth, nw[2], zr[NU];
+    const int comp = p->ground_compliance && !p->rig, nq = comp ? NU : NU - 1;
+    /* spring-damper force of one contact (both sink alike), never pulling */
+    const double Nc = comp ? fmax(0.0, -p->ground_stiffness * x[Z] - p->ground_damping * x[ZD])
+                           : 0.0;
     int i, j;
 
     memset(M, 0, sizeof M);
@@ -185,6 +194,15 @@ static void derivatives(const ModelVariables *p, const double x[N_STATES], doubl
     f[UTH] = k3 * s * c * w * w + mb * p->g * l * s - a->tau[0] - a->tau[1];
     f[UW] = -2.0 * k3 * s * c * thd * w - mb * l * s * v * w;
     for (i = 0; i < 2; i++) f[UP1 + i] = a->tau[i] - (p->rig ? 0.0 : p->b_w * phd[i]);
+    /* vertical freedom (ground_compliance): T gains 1/2 m_t zd^2 - m_b l sin(th) thd zd, the
+     * potential m_t g z; the ground pushes with both contacts' spring-damper force */
+    M[UZ][UZ] = 1.0;
+    f[UZ] = 0.0;
+    if (comp) {
+        M[UZ][UZ] = mb + 2.0 * p->m_w;
+        M[UZ][UTH] = M[UTH][UZ] = -mb * l * s;
+        f[UZ] = 2.0 * Nc - (mb + 2.0 * p->m_w) * p->g + mb * l * c * thd * thd;
+    }
     if (p->push_model == 0) {
         f[UV] += Fp;
         f[UTH] += Fp * l * c;
@@ -196,10 +214,10 @@ static void derivatives(const ModelVariables *p, const double x[N_STATES], doubl
         const double h = r + l * c;   /* height of the chassis centre of mass */
         const double a2 = v * w + 2.0 * l * c * thd * w;   /* lateral accel. without wd */
         const double dN = (mb * a2 * h + 2.0 * p->m_w * r * v * w) / (2.0 * b);
-        const double Nh = 0.5 * ((mb + 2.0 * p->m_w) * p->g - mb * l * c * thd * thd);
+        const double Nh = comp ? Nc : 0.5 * ((mb + 2.0 * p->m_w) * p->g - mb * l * c * thd * thd);
         N0[0] = Nh + dN;
         N0[1] = Nh - dN;
-        nth = -0.5 * mb * l * s;
+        nth = comp ? 0.0 : -0.5 * mb * l * s;   /* compliant: the springs carry the load */
         nw[0] = mb * l * s * h / (2.0 * b);
         nw[1] = -nw[0];
     }
@@ -216,18 +234,18 @@ static void derivatives(const ModelVariables *p, const double x[N_STATES], doubl
         for (i = 0; i < 2; i++) a->N[i] = 0.0;
     } else if (!p->slip) {
         /* rolling: reduced system B' M B over [v, w, thd] */
-        double Mr[NU][NU], fr[NU], Bc[NU][3];
-        int idx[3] = {UV, UW, UTH}, n = 3;
+        double Mr[NU][NU], fr[NU], Bc[NU][4];
+        int idx[4] = {UV, UW, UTH, UZ}, n = comp ? 4 : 3;
         memset(Bc, 0, sizeof Bc);
         memset(Mr, 0, sizeof Mr);
-        Bc[UV][0] = 1.0; Bc[UW][1] = 1.0; Bc[UTH][2] = 1.0;
+        Bc[UV][0] = 1.0; Bc[UW][1] = 1.0; Bc[UTH][2] = 1.0; Bc[UZ][3] = 1.0;
         for (i = 0; i < 2; i++) { Bc[UP1 + i][0] = 1.0 / r; Bc[UP1 + i][1] = -y[i] / r; }
-        for (i = 0; i < 3; i++) {
+        for (i = 0; i < n; i++) {
             double sum = 0.0;
             int k, m;
             for (k = 0; k < NU; k++) sum += Bc[k][i] * f[k];
             fr[idx[i]] = sum;
-            for (j = 0; j < 3; j++) {
+            for (j = 0; j < n; j++) {
                 double mij = 0.0;
                 for (k = 0; k < NU; k++)
                     for (m = 0; m < NU; m++) mij += Bc[k][i] * M[k][m] * Bc[m][j];
@@ -237,13 +255,14 @@ static void derivatives(const ModelVariables *p, const double x[N_STATES], doubl
         if (!solve((const double (*)[NU])Mr, fr, idx, n, zr)) memset(zr, 0, sizeof zr);
         a->rest = resting_on_ground(p, x, zr[UTH]);
         if (a->rest) {
-            int idx2[2] = {UV, UW};
+            int idx2[3] = {UV, UW, UZ};
             zr[UTH] = 0.0;
-            if (!solve((const double (*)[NU])Mr, fr, idx2, 2, zr)) memset(zr, 0, sizeof zr);
+            if (!solve((const double (*)[NU])Mr, fr, idx2, n - 1, zr)) memset(zr, 0, sizeof zr);
         }
         a->ud[UV] = zr[UV];
         a->ud[UW] = zr[UW];
         a->ud[UTH] = zr[UTH];
+        a->ud[UZ] = comp ? zr[UZ] : 0.0;
         for (i = 0; i < 2; i++) a->ud[UP1 + i] = (zr[UV] - zr[UW] * y[i]) / r;
         /* constraint force from the wheel row: M_phi u_dot = f_phi - r F */
         for (i = 0; i < 2; i++) {
@@ -254,7 +273,7 @@ static void derivatives(const ModelVariables *p, const double x[N_STATES], doubl
     } else {
         /* slip: F_i = -kappa_i N_i, N_i linear in the accelerations */
         double A[NU][NU], rhs[NU], kap[2], pv[2][NU];
-        int idx[NU] = {UV, UW, UTH, UP1, UP2}, idx2[4] = {UV, UW, UP1, UP2};
+        int idx[NU] = {UV, UW, UTH, UP1, UP2, UZ}, idx2[NU - 1] = {UV, UW, UP1, UP2, UZ};
         memcpy(A, M, sizeof A);
         memcpy(rhs, f, sizeof rhs);
         for (i = 0; i < 2; i++) {
@@ -269,12 +288,13 @@ static void derivatives(const ModelVariables *p, const double x[N_STATES], doubl
                 rhs[j] -= kap[i] * N0[i] * pv[i][j];
             }
         }
-        if (!solve((const double (*)[NU])A, rhs, idx, NU, zr)) memset(zr, 0, sizeof zr);
+        if (!solve((const double (*)[NU])A, rhs, idx, nq, zr)) memset(zr, 0, sizeof zr);
         a->rest = resting_on_ground(p, x, zr[UTH]);
         if (a->rest) {
             zr[UTH] = 0.0;
-            if (!solve((const double (*)[NU])A, rhs, idx2, 4, zr)) memset(zr, 0, sizeof zr);
+            if (!solve((const double (*)[NU])A, rhs, idx2, nq - 1, zr)) memset(zr, 0, sizeof zr);
         }
+        if (!comp) zr[UZ] = 0.0;
         memcpy(a->ud, zr, sizeof a->ud);
         for (i = 0; i < 2; i++)
             a->F[i] = N0[i] > 0.0 ? -kap[i] * (N0[i] + nth * zr[UTH] + nw[i] * zr[UW]) : 0.0;
@@ -298,6 +318,8 @@ static void derivatives(const ModelVariables *p, const double x[N_STATES], doubl
     dx[THD] = a->ud[UTH];
     dx[PHD1] = a->ud[UP1];
     dx[PHD2] = a->ud[UP2];
+    dx[Z] = comp ? x[ZD] : 0.0;
+    dx[ZD] = a->ud[UZ];
     if (has_backlash(p)) {
         dx[AL1] = x[ALD1];
         dx[AL2] = x[ALD2];
@@ -384,6 +406,8 @@ static fmi2Status check_parameters(ModelInstance *m)
     else if (p->backlash > 0 && !(p->gear_stiffness > 0 && p->gear_damping >= 0))
         bad = "backlash needs gear_stiffness > 0 and gear_damping >= 0";
     else if (p->rig && !(p->I_w + rotor_J(p) > 0)) bad = "the bench needs I_w > 0";
+    else if (p->ground_compliance && !(p->ground_stiffness > 0 && p->ground_damping >= 0))
+        bad = "ground_compliance needs ground_stiffness > 0 and ground_damping >= 0";
     if (bad) {
         fmu_log(m, fmi2Error, "PlantHiFi parameters: %s", bad);
         return fmi2Error;
@@ -415,6 +439,8 @@ fmi2Status model_init(ModelInstance *m)
         x[ALD1 + i] = x[PHD1 + i] - x[THD];
         x[TM1 + i] = 0.5 * p->T_m0;
     }
+    if (p->ground_compliance && !p->rig)   /* at rest on the springs, plus the offset */
+        x[Z] = -(p->m_b + 2.0 * p->m_w) * p->g / (2.0 * p->ground_stiffness) + p->ground_z0;
     m->s.u_cmd = p->torque_cmd;
     m->s.u_push = p->push_force;
     m->s.fallen = 0;
@@ -515,8 +541,10 @@ void model_outputs(ModelInstance *m)
     p->imu_omega = x[THD];
     /* IMU at axle + d (sin th e1 + cos th e3) in the yawing frame; specific force = a - g */
     ax_world = dx[V] + d * (c * dx[THD] - s * x[THD] * x[THD] - s * x[W] * x[W]);
-    az_world = -d * (s * dx[THD] + c * x[THD] * x[THD]) + p->g;
+    az_world = dx[ZD] - d * (s * dx[THD] + c * x[THD] * x[THD]) + p->g;
     p->imu_ax = ax_world * c - az_world * s;
     p->imu_az = ax_world * s + az_world * c;
     p->fallen = m->s.fallen ? fmi2True : fmi2False;
+    p->axle_height = x[Z];
+    p->axle_vertical_speed = x[ZD];
 }

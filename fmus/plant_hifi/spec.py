@@ -6,6 +6,7 @@ wheels with their own angles and motors, wheel-ground friction with slip and a n
 from the dynamics, DC motor electrics with a current limit, gearbox Coulomb friction and
 backlash with the rotor as its own body, and the encoders per motor. Every effect is switched
 by a parameter (``slip``, ``dc_motor``, ``rotor_inertia``, ``gear_coulomb``, ``backlash``,
+``ground_compliance``,
 ``motor1_scale``/``motor2_scale``), so each can be studied alone; all off reduces it to
 ``Plant`` (tests/test_fmu_plant_hifi.py). Start values: Table I and section IV of the
 vehicle file, the ``hifi:`` section for the rest.
@@ -22,7 +23,8 @@ MAX_SUBSTEPS = 100000
 STATES = ("x_t", "pos_x", "pos_y", "heading", "theta", "wheel_angle_1", "wheel_angle_2",
           "rotor_angle_1", "rotor_angle_2", "x_t_dot", "yaw_rate", "theta_dot",
           "wheel_speed_1", "wheel_speed_2", "rotor_speed_1", "rotor_speed_2",
-          "T_m1", "T_m2", "motor_current_1", "motor_current_2")
+          "T_m1", "T_m2", "motor_current_1", "motor_current_2", "axle_height",
+          "axle_vertical_speed")
 
 
 def spec(vehicle, design=None) -> ModelSpec:
@@ -31,14 +33,15 @@ def spec(vehicle, design=None) -> ModelSpec:
     dyn = ("theta", "x_t_dot", "yaw_rate", "theta_dot", "wheel_speed_1", "wheel_speed_2",
            "rotor_speed_1", "rotor_speed_2", "T_m1", "T_m2", "motor_current_1",
            "motor_current_2", "rotor_angle_1", "rotor_angle_2", "wheel_angle_1",
-           "wheel_angle_2")
+           "wheel_angle_2", "axle_height", "axle_vertical_speed")
     init = ("theta0", "x_t_dot0", "theta_dot0", "yaw_rate0", "T_m0", "m_b", "I_b", "l", "r_w",
             "m_w", "I_w", "b_w", "g", "torque_max", "track_width", "I_roll", "I_yaw", "I_wd",
             "slip", "mu_static", "mu_dynamic", "v_stribeck", "v_reg", "dc_motor",
             "supply_voltage", "k_e", "resistance", "current_limit", "rotor_inertia",
             "gear_ratio", "gear_coulomb", "gear_friction_velocity", "backlash",
             "gear_stiffness", "gear_damping", "motor1_scale", "motor2_scale", "rig",
-            "push_model", "ground_contact", "ground_angle")
+            "push_model", "ground_contact", "ground_angle", "ground_compliance",
+            "ground_stiffness", "ground_damping", "ground_z0")
     per_wheel = []
     for i in (1, 2):
         side = "right" if i == 1 else "left"
@@ -123,6 +126,15 @@ def spec(vehicle, design=None) -> ModelSpec:
         param("v_stribeck", hf.v_stribeck, "m/s", "Stribeck velocity", min=0.0),
         param("v_reg", hf.v_reg, "m/s", "Regularisation velocity of the friction sign (tanh)",
               min=0.0),
+        param("ground_compliance", False, None,
+              "true: the axle height is a degree of freedom on a spring-damper per wheel "
+              "contact (ground_stiffness, ground_damping); false: a rigid ground"),
+        param("ground_stiffness", hf.ground_stiffness, "N/m",
+              "Vertical stiffness of one wheel-ground contact (tyre and floor)", min=0.0),
+        param("ground_damping", hf.ground_damping, "N.s/m",
+              "Vertical damping of one wheel-ground contact", min=0.0),
+        param("ground_z0", 0.0, "m",
+              "Initial axle height above its static sinking (ground_compliance)"),
         # -- motors -----------------------------------------------------------------------
         param("dc_motor", True, None,
               "true: DC motor electrics (H-bridge voltage from the command, back-EMF, current "
@@ -209,6 +221,12 @@ def spec(vehicle, design=None) -> ModelSpec:
         output("yaw_rate", "rad/s", "Yaw rate", depends=("yaw_rate",),
                initial_depends=("yaw_rate0", "rig")),
         *per_wheel,
+        output("axle_height", "m",
+               "Axle height above its unloaded-ground value r_w (negative: the ground and tyres "
+               "are compressed; 0 without ground_compliance)", depends=("axle_height",),
+               initial_depends=init),
+        output("axle_vertical_speed", "m/s", "d axle_height / dt",
+               depends=("axle_vertical_speed",), initial_depends=init),
         # -- internal states --------------------------------------------------------------
         local("rotor_angle_1", "rad", "Rotor 1 angle relative to the chassis, at the output "
               "(gearbox side); follows the wheel when backlash = 0", initial_depends=init),

@@ -65,3 +65,8 @@ hifi:
   gear_stiffness: 20 N*m/rad    # mesh stiffness at the output when in contact; assumed
   gear_damping: 0.02 N*m*s/rad  # mesh damping when in contact; assumed
   motor_spread: 0.03            # relative spread of k_t, k_e between the two motors (+/-); assumed
+  ground_stiffness: 2.0e4 N/m   # vertical stiffness of one tyre-floor contact (PlantHiFi
+                                # ground_compliance, off by default); assumed, typical of a 64 mm
+                                # rubber wheel on a hard floor (1e4..5e4 N/m)
+  ground_damping: 30 N*s/m      # vertical damping of one contact; assumed (damping ratio about
+                                # 0.19 of the vehicle bouncing at 40 Hz on both contacts)

@@ -46,6 +46,8 @@ UNITS: dict[str, FmiUnit] = {u.name: u for u in (
     _u("kg.m2", kg=1, m=2),
     _u("N.m.s/rad", kg=1, m=2, s=-1, rad=-1),
     _u("N.m/rad", kg=1, m=2, s=-2, rad=-1),
+    _u("N/m", kg=1, s=-2),            # PlantHiFi ground contact stiffness
+    _u("N.s/m", kg=1, s=-1),          # PlantHiFi ground contact damping
     _u("A", A=1),
     _u("V", kg=1, m=2, s=-3, A=-1),
     _u("Ohm", kg=1, m=2, s=-3, A=-2),
