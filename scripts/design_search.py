@@ -1,15 +1,26 @@
 """Search LQG design inputs that pass the paper's requirements on Plant and PlantHiFi.
 
-    python scripts/design_search.py [--maxfev 40] [--jobs 2] [--start x_max.0=5cm,...]
+    python scripts/design_search.py [--maxfev 40] [--jobs 1] [--start x_max.0=0.3,...]
+                                    [--objective margins|capability]
 
 The design loop of the paper's Fig 20 as a script: Bryson limits (x_max, u_max) and the
 Kalman process-noise intensities are varied as log-scale factors of the defaults by
 scipy.optimize (Nelder-Mead, derivative free: every evaluation is a set of simulations), and
 each candidate runs the nominal scenario of requirements/{sine_tracking, initial_angle,
 push_recovery}.yaml on both closed loops (the files in requirements/ and requirements/hifi/).
-The score is the smallest requirement margin, each divided by its own scale (tolerance,
-band, limit), so positive means every requirement passes on both plants. Prints every
-evaluation and the best design as a design file (requirements/designs/*.yaml).
+
+Objectives (positive means every requirement passes on both plants):
+
+- ``margins``: the smallest requirement margin, each divided by its own scale (tolerance,
+  band, limit). When every candidate falls on PlantHiFi this is flat (-1) and gives the
+  search nothing to climb.
+- ``capability``: the three files must pass on Plant (else the score is -2 plus Plant's
+  smallest normalised margin); then the score is min(largest tilt recovered / 30 deg,
+  largest push recovered / 4 N) - 1 on PlantHiFi, each found by bisection of the file's
+  initial_state.theta and push.force (0.5 deg, 0.1 N), the quantities the paper's searches
+  report.
+
+Prints every evaluation and the best design as a design file (requirements/designs/*.yaml).
 """
 
 from __future__ import annotations
@@ -79,10 +90,83 @@ def evaluate(design: dict, pool) -> tuple[float, dict]:
     return score, results
 
 
+def _passes(path: str, design: dict, values: dict) -> bool:
+    from verifier.requirements.runs import run_point
+
+    out = run_point(_bound(path, design), "probe", values, None, keep_plots=False)
+    return all(r.passed for r in out.results)
+
+
+_BOUND: dict = {}
+
+
+def _bound(path: str, design: dict):
+    from verifier.requirements.loader import load_requirement_file
+    from verifier.requirements.signals import default_catalog
+
+    key = (path, repr(design))
+    if key not in _BOUND:
+        rf = load_requirement_file(ROOT / path)
+        _BOUND.clear()
+        _BOUND[key] = replace(rf, design=design).bind(default_catalog(rf.system))
+    return _BOUND[key]
+
+
+def largest(path: str, design: dict, parameter: str, unit: str, high: float,
+            resolution: float) -> float:
+    """Largest value of ``parameter`` in [0, high] at which every requirement of ``path``
+    passes, by bisection (0 passes, as the files' sweeps start there)."""
+    lo, hi = 0.0, high
+    if _passes(path, design, {parameter: f"{high} {unit}"}):
+        return high
+    while hi - lo > resolution:
+        mid = 0.5 * (lo + hi)
+        if _passes(path, design, {parameter: f"{mid:.6g} {unit}"}):
+            lo = mid
+        else:
+            hi = mid
+    return lo
+
+
+def _capability(args):
+    path, design = args
+    if "initial_angle" in path:
+        return path, largest(path, design, "initial_state.theta", "deg", 30.0, 0.5) / 30.0
+    return path, largest(path, design, "push.force", "N", 4.0, 0.1) / 4.0
+
+
+def evaluate_capability(design: dict, pool) -> tuple[float, dict]:
+    plant_files = [f for f in FILES if "/hifi/" not in f]
+    results = dict(pool.map(_run_file, [(f, design) for f in plant_files]))
+    plant = min(m for ms in results.values() for m in ms.values())
+    if plant <= 0:
+        return -2.0 + plant, results
+    hifi = [f for f in FILES if "/hifi/" in f and "sine" not in f]
+    for path, frac in pool.map(_capability, [(f, design) for f in hifi]):
+        results[path] = {"largest/paper": frac}
+    return min(r["largest/paper"] for f, r in results.items() if "/hifi/" in f) - 1.0, results
+
+
+class _InProcess:
+    """``--jobs 1``: map in this process (the FMUs and designs stay loaded between runs)."""
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        return False
+
+    @staticmethod
+    def map(fn, items):
+        return [fn(i) for i in items]
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--maxfev", type=int, default=40)
-    parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--jobs", type=int, default=1,
+                        help="worker processes (1: in this process)")
+    parser.add_argument("--objective", choices=("margins", "capability"), default="margins")
     parser.add_argument("--start", default="", help="initial log10 factors, e.g. "
                         "x_max.0=0.7,u_max=0.3")
     args = parser.parse_args(argv)
@@ -91,10 +175,11 @@ def main(argv=None) -> int:
         k, _, v = item.partition("=")
         z0[NAMES.index(k.strip())] = float(v)
     best = {"score": -math.inf}
-    with ProcessPoolExecutor(max_workers=args.jobs) as pool:
+    score_of = evaluate_capability if args.objective == "capability" else evaluate
+    with (ProcessPoolExecutor(max_workers=args.jobs) if args.jobs > 1 else _InProcess()) as pool:
         def cost(z):
             design = design_mapping(z)
-            score, res = evaluate(design, pool)
+            score, res = score_of(design, pool)
             worst = min(((f, k, m) for f, ms in res.items() for k, m in ms.items()),
                         key=lambda t: t[2])
             print(f"score {score:+.4f}  z = {np.round(z, 3).tolist()}  worst: {worst[0]} "

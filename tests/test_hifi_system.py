@@ -171,3 +171,35 @@ scenario:
         np.testing.assert_array_equal(fm[name][:n].astype(float),
                                       ours[name].values[1:n + 1].astype(float), err_msg=name)
     assert np.abs(ours["plant.theta"].values - nominal["plant.theta"].values).max() > 1e-5
+
+
+def _without_place(obj):
+    """A dataclass without where it was read from (file, text, line)."""
+    from dataclasses import fields, is_dataclass, replace
+    if not is_dataclass(obj):
+        return obj
+    return replace(obj, **{f.name: None for f in fields(obj) if f.name in ("file", "text", "line")})
+
+
+def test_validated_files_run_the_validated_design_on_both_plants():
+    """requirements/validated/ holds the paper's three files on each plant with the shipped
+    validated design as their design: block (kept equal to the design file here)."""
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    design = load_design_file(root / "requirements/designs/validated.yaml")
+    assert design_inputs_from_mapping(design) != DesignInputs()
+    files = sorted((root / "requirements/validated").glob("*.yaml"))
+    names = {f.name for f in files}
+    stems = ("sine_tracking", "initial_angle", "push_recovery")
+    assert names == {f"{p}{s}.yaml" for p in ("", "hifi_") for s in stems}
+    for f in files:
+        rf = load_requirement_file(f)
+        assert rf.design == design, f.name
+        assert rf.system == ("hifi" if f.name.startswith("hifi_") else None), f.name
+        original = load_requirement_file(
+            root / "requirements" / ("hifi/" if rf.system else "") / f.name.replace("hifi_", ""))
+        for part in ("scenario", "search", "sweep"):
+            assert _without_place(getattr(rf, part)) == \
+                _without_place(getattr(original, part)), (f.name, part)
+        assert [r.id for r in rf.requirements] == [r.id for r in original.requirements]

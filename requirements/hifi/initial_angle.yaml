@@ -7,10 +7,11 @@ title: Recovery from an initial tilt, on the high-fidelity plant
 source: paper §VII, Fig 16; validation stage of §VIII
 expect: fail
 reason: >-
-  Validation finding (README, "High-fidelity validation plant"): with the paper's LQG the
-  vehicle falls on PlantHiFi. Its voltage-driven DC motors lose their torque towards the
-  110 rpm no-load speed, which the paper's scenarios approach; the full-state LQR falls too,
-  and no design tried passes.
+  Beyond the drivetrain (README, "High-fidelity validation plant"): at full H-bridge voltage
+  from rest at 30 deg, the most forward torque the motors give at every speed, PlantHiFi gets
+  back only to 29.25 deg before it falls, and full voltage brings it upright from at most
+  24.2 deg (scripts/hifi_limits.py), so no controller recovers 30 deg on it (the default design 17.6 deg,
+  the best found 21.1 deg).
 description: >-
   The vehicle starts at rest, tilted by theta0, with the LQG controller (sensor models and
   noise included) and a zero position setpoint. It must not fall, bring the tilt back inside

@@ -7,10 +7,10 @@ title: Recovery from a push at the centre of mass, on the high-fidelity plant
 source: paper §VII, Fig 17; validation stage of §VIII
 expect: fail
 reason: >-
-  Validation finding (README, "High-fidelity validation plant"): with the paper's LQG the
-  vehicle falls on PlantHiFi. Its voltage-driven DC motors lose their torque towards the
-  110 rpm no-load speed, which the paper's scenarios approach; the full-state LQR falls too,
-  and no design tried passes.
+  Beyond the drivetrain (README, "High-fidelity validation plant"): a 4 N push drives the
+  gearbox to 98 rpm on Plant, where the voltage-driven motors of PlantHiFi (110 rpm no-load)
+  have 11 % of their torque left; the default design recovers 2.81 N on PlantHiFi, the best found
+  (requirements/designs/validated.yaml) 2.97 N.
 description: >-
   The vehicle stands at rest with the LQG controller (sensor models and noise included) and
   a zero position setpoint; at t = 1 s a horizontal force pulse of 0.1 s acts at the chassis

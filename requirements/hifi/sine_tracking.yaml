@@ -7,10 +7,11 @@ title: Sinusoidal position setpoint, 0.5 m amplitude, 15 s period, on the high-f
 source: paper §II; validation stage of §VIII
 expect: fail
 reason: >-
-  Validation finding (README, "High-fidelity validation plant"): with the paper's LQG the
-  vehicle falls on PlantHiFi. Its voltage-driven DC motors lose their torque towards the
-  110 rpm no-load speed, which the paper's scenarios approach; the full-state LQR falls too,
-  and no design tried passes.
+  Beyond the drivetrain (README, "High-fidelity validation plant"): at the sine's peak speed
+  of 0.209 m/s (62.5 rpm) Table I's ground damping alone takes 0.131 N m, while the two
+  voltage-driven motors give 0.072 N m at that speed; the fastest steady speed is 0.155 m/s
+  with no torque left to balance (scripts/hifi_limits.py). A linear LQG answers the sine with
+  a sine, which needs about 0.16 m/s to stay within 10 cm: the vehicle saturates and falls.
 description: >-
   The controller must let the vehicle follow a sinusoidal position setpoint with an
   amplitude of half a metre and a period of 15 s, remaining stable along the entire path;

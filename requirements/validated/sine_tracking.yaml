@@ -1,0 +1,34 @@
+# yaml-language-server: $schema=../../verifier/requirements/schema.json
+# requirements/sine_tracking.yaml with the validated design (requirements/designs/validated.yaml)
+# on Plant: `verify requirements/validated/` runs the design on both plants.
+id: sine_tracking_validated
+title: Sinusoidal position setpoint, 0.5 m amplitude, 15 s period, validated design
+source: paper §II
+description: >-
+  The controller must let the vehicle follow a sinusoidal position setpoint with an
+  amplitude of half a metre and a period of 15 s, remaining stable along the entire path;
+  the admitted tolerance is 1 s in time and ±10 cm in translation. The wheel speed limit
+  of 110 rpm at the gearbox output is watched in every response of the paper (§IV-D).
+design:                   # requirements/designs/validated.yaml (tests/test_hifi_system.py keeps them equal)
+  x_max: [1 cm, 20 deg, 1.51 cm/s, 1 rpm]
+  u_max: 0.0860382 N*m
+  process_noise: [1e-10 m^2/s, 1.77828e-4 rad^2/s, 1e-2 m^2/s^3, 1 rad^2/s^3]
+scenario:
+  duration: 30 s            # two periods
+  step: 1 ms
+  scheme: gauss-seidel
+  seed: 1
+  setpoint: {kind: sine, amplitude: 0.5 m, period: 15 s}
+requirements:
+  - id: tracking
+    text: The vehicle follows the position setpoint within ±10 cm, with a time tolerance of 1 s.
+    source: paper §II
+    tracks: {signal: plant.x_t, reference: scenario.x_ref, tolerance: 10 cm, lag: 1 s}
+  - id: upright
+    text: The vehicle remains stable (does not fall) along the entire path.
+    source: paper §II
+    no_event: {signal: plant.fallen}
+  - id: wheel-speed
+    text: The angular velocity at the gearbox output (the wheel relative to the chassis) does not exceed 110 rpm.
+    source: paper §IV-D
+    always: {signal: plant.gearbox_speed_rpm, abs: true, below: 110 rpm}
