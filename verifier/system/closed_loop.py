@@ -264,7 +264,7 @@ def component_model(components, inst: str) -> str | None:
         item = components[inst]
         md = getattr(item, "md", None)
         if md is None and isinstance(item, (str, Path)):
-            md = read_model_description(str(item), validate=False)
+            md = read_model_description(item)
         name = getattr(md, "modelName", None)
         if inst == "plant" and name in _PLANT_MODELS.values():
             model = name
