@@ -21,6 +21,18 @@ def _wait_for_workers(address: str, n: int, timeout: float = 120.0):
         client.wait_for_workers(n, timeout=timeout)
 
 
+def _scheduler_address(sched_file: Path, deadline: float) -> str:
+    # The scheduler creates the file before it has written it: an empty or half-written
+    # file is read again until it parses (seen under load: JSONDecodeError on "").
+    while True:
+        try:
+            return json.loads(sched_file.read_text())["address"]
+        except (FileNotFoundError, json.JSONDecodeError, KeyError):
+            if time.monotonic() > deadline:
+                raise RuntimeError(f"the dask scheduler wrote no address to {sched_file}")
+            time.sleep(0.2)
+
+
 @contextlib.contextmanager
 def external_cluster(wd: Path, workers: int = 2):
     """Yields the scheduler's address once ``workers`` one-thread worker processes joined."""
@@ -32,10 +44,7 @@ def external_cluster(wd: Path, workers: int = 2):
             procs.append(_start([sys.executable, "-m", "distributed.cli.dask_scheduler",
                                  "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
                                  "--scheduler-file", str(sched_file)], wd, log))
-            deadline = time.monotonic() + 120
-            while not sched_file.exists() and time.monotonic() < deadline:
-                time.sleep(0.2)
-            address = json.loads(sched_file.read_text())["address"]
+            address = _scheduler_address(sched_file, deadline=time.monotonic() + 120)
             for _ in range(workers):
                 procs.append(_start([sys.executable, "-m", "distributed.cli.dask_worker",
                                      address, "--nthreads", "1", "--nworkers", "1",

@@ -48,7 +48,7 @@ def system_ssp(system: str) -> str:
     from ..system.default_system import HIFI_SSP_NAME, cached_ssp
     for candidate in (Path("fmus/build") / HIFI_SSP_NAME, FMUS_DIR / "build" / HIFI_SSP_NAME):
         if candidate.is_file():
-            return str(candidate)
+            return str(candidate.resolve())  # workers may run in another folder
     return str(cached_ssp(name=HIFI_SSP_NAME))
 
 

@@ -243,7 +243,7 @@ def default_ssp(build_dir: str | Path | None = None) -> Path:
         from ..fmubuild.builder import FMUS_DIR
         for candidate in (Path("fmus/build") / SSP_NAME, FMUS_DIR / "build" / SSP_NAME):
             if candidate.is_file():
-                return candidate
+                return candidate.resolve()  # workers may run in another folder
     key = str(build_dir)
     if key not in _DEFAULT_BUILD or not _DEFAULT_BUILD[key].is_file():
         _DEFAULT_BUILD[key] = build_into(Path(build_dir)) if build_dir else cached_ssp()
