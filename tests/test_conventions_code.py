@@ -22,9 +22,7 @@ MAX_FUNCTION_LINES = 80
 LONG_MODULES: dict[str, str] = {}
 #: functions over the limit (module:function), each with the issue item whose owner
 #: reshapes it
-LONG_FUNCTIONS = {
-    "scenario.py:parse_scenario": "scenario; issue 14 item 5 (step and duration checked once)",
-}
+LONG_FUNCTIONS: dict[str, str] = {}
 #: public functions without a docstring, by module (to be written by each area's owner,
 #: issue 14 item 7); a module's count may only go down
 UNDOCUMENTED = {

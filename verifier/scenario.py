@@ -40,6 +40,7 @@ import numpy as np
 from .errors import InputError
 from .master.schemes import DEFAULT_SCHEME, SCHEMES as _SCHEMES, scheme_named
 from .names import did_you_mean
+from .timegrid import FILE_WORDING, check_positive, check_steps
 from .units import UnitParseError, parse_quantity, ureg
 from .yamlfile import Node, load_yaml_text, read_text_file
 
@@ -47,9 +48,6 @@ SCHEMES = tuple(_SCHEMES)
 DEFAULT_STEP = 1e-3
 MAX_START = 1e9   #: s; the largest scenario.start (about 31.7 years)
 MAX_STOP = 1e10   #: s; the latest stop time (the log's uint64 nanoseconds end at 1.8e10 s)
-#: most communication steps a run may have (1e8: 28 h at 1 ms); more is a typo in the
-#: duration or step, refused before anything is allocated
-MAX_STEPS = 10 ** 8
 
 #: initial_state key -> SI unit
 STATE_UNITS = {"x_t": "m", "theta": "rad", "x_t_dot": "m/s", "theta_dot": "rad/s"}
@@ -274,15 +272,36 @@ def parse_scenario(node: Node, path: str = "scenario") -> Scenario:
     Raises :class:`InputError` with ``file:line`` for unknown keys, missing units, wrong
     dimensions, a non-positive duration or step, or an unknown scheme.
     """
+    value = _mapping(node, path, _block(node, path), _TOP_KEYS)
+    sub = (lambda key: f"{path}.{key}") if path else (lambda key: key)
+    start, step, duration = _times(node, path, sub, value)
+    scheme = normalise_scheme(value.get("scheme", DEFAULT_SCHEME),
+                              lambda msg: node.error(sub("scheme"), msg))
+    initial_state = _initial_state(node, sub, value)
+    setpoint = _setpoint(node, sub("setpoint"), value["setpoint"]) if "setpoint" in value \
+        else Setpoint()
+    parameters, dims, lines = _parameters(node, sub, value)
+    return Scenario(duration=duration, step=step, scheme=scheme, seed=_seed(node, sub, value),
+                    initial_state=initial_state, setpoint=setpoint,
+                    push=_push(node, sub, value, start, duration),
+                    parameters=parameters, start=start, file=node.file,
+                    parameter_dims=dims, parameter_lines=lines)
+
+
+def _block(node: Node, path: str):
+    """The value at dotted ``path`` of ``node`` (``{}`` for an empty block)."""
     value = node.value
     if path:
         for part in path.split("."):
             if not isinstance(value, dict) or part not in value:
                 raise node.error(path.rpartition(".")[0], f"missing '{part}' block")
             value = value[part]
-    value = _mapping(node, path, value if value is not None else {}, _TOP_KEYS)
-    sub = (lambda key: f"{path}.{key}") if path else (lambda key: key)
+    return value if value is not None else {}
 
+
+def _times(node: Node, path: str, sub, value) -> tuple[float, float, float]:
+    """(start, step, duration) [s], checked against the log's limits and the time grid's
+    rules (:mod:`verifier.timegrid`)."""
     if "duration" not in value:
         raise node.error(path, "missing 'duration' (e.g. 'duration: 30 s')")
     duration = _q(node, sub("duration"), value["duration"], "s")
@@ -293,55 +312,56 @@ def parse_scenario(node: Node, path: str = "scenario") -> Scenario:
         # start + k step would lose the step's precision
         raise node.error(sub("start"), f"start must be between 0 s and {MAX_START:g} s, "
                          f"got {start:g} s")
-    if step <= 0:
-        raise node.error(sub("step"), f"step must be positive, got {step:g} s")
-    if duration <= 0:
-        raise node.error(sub("duration"), f"duration must be positive (stop after start), "
-                         f"got {duration:g} s")
+
+    def fail(key: str, message: str) -> InputError:
+        return node.error(sub(key), message)
+
+    check_positive(step, duration, fail, FILE_WORDING)
     if start + duration > MAX_STOP:
         raise node.error(sub("duration"), f"the run would end at {start + duration:g} s, after "
                          f"the latest stop time {MAX_STOP:g} s a log can stamp")
-    n = duration / step
-    if n > MAX_STEPS:
-        raise node.error(sub("duration"), f"duration {duration:g} s with step {step:g} s is "
-                         f"{n:.3g} steps, more than the {MAX_STEPS:.0e} a run may have")
-    if abs(n - round(n)) > 1e-9 * max(1.0, n):
-        raise node.error(sub("duration"), f"duration {duration:g} s is not a whole number of "
-                         f"steps of {step:g} s")
+    check_steps(step, duration, fail)
+    return start, step, duration
 
-    scheme = value.get("scheme", DEFAULT_SCHEME)
-    scheme = normalise_scheme(scheme, lambda msg: node.error(sub("scheme"), msg))
 
+def _seed(node: Node, sub, value) -> int:
     seed = value.get("seed", 1)
     if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2 ** 31:
         raise node.error(sub("seed"), f"seed must be an integer in [0, 2^31), got {seed!r}")
+    return seed
 
+
+def _initial_state(node: Node, sub, value) -> dict[str, float]:
     initial_state: dict[str, float] = {}
     if "initial_state" in value:
         block = _mapping(node, sub("initial_state"), value["initial_state"], STATE_UNITS)
         for key, unit in STATE_UNITS.items():
             if key in block:
                 initial_state[key] = _q(node, sub(f"initial_state.{key}"), block[key], unit)
+    return initial_state
 
-    setpoint = _setpoint(node, sub("setpoint"), value["setpoint"]) if "setpoint" in value \
-        else Setpoint()
 
-    push = None
-    if "push" in value and value["push"] is not None:
-        block = _mapping(node, sub("push"), value["push"], ("time", "force", "duration"))
-        for key in ("time", "force", "duration"):
-            if key not in block:
-                raise node.error(sub("push"), f"push needs 'time', 'force' and 'duration' "
-                                 f"(missing '{key}')")
-        push = Push(time=_q(node, sub("push.time"), block["time"], "s"),
-                    force=_q(node, sub("push.force"), block["force"], "N"),
-                    duration=_q(node, sub("push.duration"), block["duration"], "s"))
-        if push.duration <= 0:
-            raise node.error(sub("push.duration"), "push duration must be positive")
-        if not start <= push.time < start + duration:
-            raise node.error(sub("push.time"), f"the push at {push.time:g} s is outside the "
-                             f"run [{start:g} s, {start + duration:g} s)")
+def _push(node: Node, sub, value, start: float, duration: float) -> Push | None:
+    if "push" not in value or value["push"] is None:
+        return None
+    block = _mapping(node, sub("push"), value["push"], ("time", "force", "duration"))
+    for key in ("time", "force", "duration"):
+        if key not in block:
+            raise node.error(sub("push"), f"push needs 'time', 'force' and 'duration' "
+                             f"(missing '{key}')")
+    push = Push(time=_q(node, sub("push.time"), block["time"], "s"),
+                force=_q(node, sub("push.force"), block["force"], "N"),
+                duration=_q(node, sub("push.duration"), block["duration"], "s"))
+    if push.duration <= 0:
+        raise node.error(sub("push.duration"), "push duration must be positive")
+    if not start <= push.time < start + duration:
+        raise node.error(sub("push.time"), f"the push at {push.time:g} s is outside the "
+                         f"run [{start:g} s, {start + duration:g} s)")
+    return push
 
+
+def _parameters(node: Node, sub, value):
+    """(SI values, dimensions, source lines) of the ``parameters:`` overrides."""
     parameters: dict[str, Any] = {}
     dims: dict[str, dict | None] = {}
     lines: dict[str, int | None] = {}
@@ -355,11 +375,7 @@ def parse_scenario(node: Node, path: str = "scenario") -> Scenario:
                 raise node.error(where, f"parameter '{name}' must be 'component.variable'")
             parameters[name], dims[name] = _parameter_value(node, where, raw)
             lines[name] = node.line(where)
-
-    return Scenario(duration=duration, step=step, scheme=scheme, seed=seed,
-                    initial_state=initial_state, setpoint=setpoint, push=push,
-                    parameters=parameters, start=start, file=node.file,
-                    parameter_dims=dims, parameter_lines=lines)
+    return parameters, dims, lines
 
 
 def normalise_scheme(scheme, error=None) -> str:

@@ -8,7 +8,6 @@ the log and instantiate the FMUs.
 
 from __future__ import annotations
 
-import math
 import shutil
 import time
 from pathlib import Path
@@ -16,11 +15,12 @@ from typing import Any
 
 from ..errors import InputError
 from ..log.writer import LogWriter
-from ..scenario import MAX_STEPS, Scenario, load_scenario_file, override_value
+from ..scenario import Scenario, load_scenario_file, override_value
 from ..system.closed_loop import default_ssp, model_parameters, run_model_values
 from ..system.closed_loop import stop_outputs as closed_loop_stop_outputs
 from ..system.ssp_read import read_ssp
 from ..tempdirs import run_dir
+from ..timegrid import time_grid
 from .algorithm import _kernel_choice, _Run
 from .checks import check_capabilities, check_connections, collect_parameters
 from .fmu import FMUInstance
@@ -191,24 +191,10 @@ def _observers(recorder, log, observers) -> list:
 
 
 def _time_grid(h: float, dur: float) -> tuple[float, int]:
-    """(step, number of steps) of a run of ``dur`` seconds at step ``h``, checked."""
-    if not h > 0:
-        raise InputError(f"the communication step must be positive, got {h:g} s",
-                         field="step")
-    if not dur > 0:
-        raise InputError(f"the stop time must be after the start time (duration "
-                         f"{dur:g} s)", field="duration")
-    if not (math.isfinite(h) and math.isfinite(dur)):
-        raise InputError(f"step and duration must be finite (step {h:g} s, duration "
-                         f"{dur:g} s)", field="duration")
-    if dur / h > MAX_STEPS:
-        raise InputError(f"duration {dur:g} s with step {h:g} s is {dur / h:.3g} steps, "
-                         f"more than the {MAX_STEPS:.0e} a run may have", field="duration")
-    n = round(dur / h)
-    if abs(n * h - dur) > 1e-9 * max(1.0, dur):
-        raise InputError(f"duration {dur:g} s is not a whole number of steps of {h:g} s",
-                         field="duration")
-    return h, n
+    """(step, number of steps) of a run of ``dur`` seconds at step ``h``, checked by the
+    rules the scenario parser uses too (:mod:`verifier.timegrid`), for ``simulate()``'s
+    own ``step``/``duration`` arguments and an SSP's stop time, which bypass the parser."""
+    return time_grid(h, dur, lambda key, message: InputError(message, field=key))
 
 
 def _plan(system, insts, connections, scheme, order):
