@@ -23,24 +23,6 @@ LONG_MODULES: dict[str, str] = {}
 #: functions over the limit (module:function), each with the issue item whose owner
 #: reshapes it
 LONG_FUNCTIONS: dict[str, str] = {}
-#: public functions without a docstring, by module (to be written by each area's owner,
-#: issue 14 item 7); a module's count may only go down
-UNDOCUMENTED = {
-    "verifier.cli": 2, "verifier.commands.build": 2, "verifier.commands.check": 2,
-    "verifier.commands.compare": 2, "verifier.commands.design": 3,
-    "verifier.commands.export": 2, "verifier.commands.falsify": 2,
-    "verifier.commands.plot": 2, "verifier.commands.simulate": 3,
-    "verifier.commands.tune": 2, "verifier.crash": 1, "verifier.design.inputs": 1,
-    "verifier.executor": 2, "verifier.fmubuild.benchmark": 1, "verifier.fmubuild.builder": 1,
-    "verifier.fmubuild.header": 1, "verifier.fmubuild.spec": 4, "verifier.log.data": 1,
-    "verifier.log.mcap_file": 5, "verifier.log.writer": 2, "verifier.master.checks": 1,
-    "verifier.master.fmu": 6, "verifier.master.observers": 11, "verifier.master.plan": 2,
-    "verifier.requirements.signals": 2,
-    "verifier.scenario": 1, "verifier.search.falsify": 3, "verifier.search.optimizers": 2,
-    "verifier.search.space": 2, "verifier.search.tune": 2,
-    "verifier.system.ssp_package": 2, "verifier.system.variables": 1,
-    "verifier.vehicle": 2, "verifier.yamlfile": 1,
-}
 
 
 def _modules():
@@ -94,8 +76,10 @@ def _undocumented() -> dict[str, list[str]]:
 
 def test_every_public_function_has_a_docstring():
     missing = _undocumented()
-    worse = {m: names for m, names in missing.items() if len(names) > UNDOCUMENTED.get(m, 0)}
-    assert not worse, f"public functions without a docstring: {worse}"
+    assert not missing, (
+        "public functions without a docstring (one to three lines: what it does, the "
+        "arguments where not obvious, the unit of every physical quantity - SI inside): "
+        f"{missing}")
 
 
 def test_every_master_scheme_is_in_the_schema():

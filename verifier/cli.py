@@ -43,6 +43,8 @@ def _module(name: str):
 
 
 def build_parser(command: str) -> argparse.ArgumentParser:
+    """The argument parser of ``verify <command>``, or of plain ``verify`` (the main job plus
+    ``--version``) when ``command`` is not a subcommand."""
     if command in SUBCOMMANDS:
         parser = _Parser(prog=f"verify {command}", description=SUBCOMMANDS[command])
         _module(command).add_arguments(parser)
@@ -58,6 +60,8 @@ def build_parser(command: str) -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Entry point of ``verify``: runs ``argv`` (default: ``sys.argv[1:]``) and returns the exit
+    status; a closed output pipe (``| head``) ends quietly with 0."""
     try:
         return _main(argv)
     except BrokenPipeError:  # output piped into e.g. head, which stopped reading

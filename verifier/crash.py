@@ -72,6 +72,8 @@ def register(component: str, library_folder: str | Path) -> int:
 
 
 def unregister(slot: int) -> None:
+    """Stops watching the FMU of ``slot`` (from :func:`register`; -1 is ignored); with no FMU
+    left the previous signal handlers are restored."""
     lib = _LIB[0] if _LIB else None
     if lib is None or slot < 0:
         return

@@ -158,6 +158,7 @@ class Executor:
         self.close()
 
     def in_process(self, n_items: int) -> bool:
+        """Whether ``n_items`` items run in this process: no scheduler, and one job or one item."""
         return self.scheduler is None and (self.jobs <= 1 or n_items <= 1)
 
     def client(self):
@@ -188,6 +189,8 @@ class Executor:
         return max(1, sum(w.get("nthreads", 1) for w in info.get("workers", {}).values()))
 
     def close(self) -> None:
+        """Shuts down the Dask client and the cluster this executor started (quietly); may be
+        called twice."""
         client, cluster = self._client, self._cluster
         self._client = self._cluster = None
         # the cluster's shutdown chatter (closed streams of stopped workers) is not news

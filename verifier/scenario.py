@@ -111,6 +111,7 @@ class Push:
     duration: float
 
     def value(self, t):
+        """The force in N at time(s) ``t`` in s: a float for a scalar ``t``, else an array."""
         t = np.asarray(t, dtype=float)
         tol = PULSE_TOLERANCE * (1.0 + np.abs(t))
         on = (t >= self.time - tol) & (t < self.time + self.duration - tol)

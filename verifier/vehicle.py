@@ -77,6 +77,7 @@ class Vehicle:
         return 2 * math.pi / (self.encoder_pulses * self.encoder_edges)
 
     def with_values(self, **changes) -> "Vehicle":
+        """A copy with the fields of ``changes`` replaced (values in SI units)."""
         return replace(self, **changes)
 
 
@@ -274,6 +275,8 @@ def load_vehicle(path: str | Path | None = None) -> Vehicle:
 
 
 def vehicle_parameter_names() -> list[str]:
+    """Names of the vehicle's parameters (fields of :class:`Vehicle` but ``source`` and
+    ``hifi``)."""
     return [f.name for f in fields(Vehicle) if f.name not in ("source", "hifi")]
 
 

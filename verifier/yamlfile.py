@@ -32,6 +32,8 @@ class Node:
         return self.lines.get("", 1)
 
     def error(self, path: str, message: str) -> InputError:
+        """An InputError with ``message`` naming the file, the line of ``path`` and ``path``
+        as field."""
         return InputError(message, file=self.file, line=self.line(path), field=path or None)
 
 

@@ -14,6 +14,8 @@ from ..vehicle import load_vehicle
 
 
 def add_arguments(parser) -> None:
+    """Adds the options of ``verify build`` to ``parser`` (``--period`` with its unit,
+    e.g. '1 ms')."""
     parser.add_argument("--vehicle", metavar="FILE", help="vehicle parameter file (YAML with "
                         "units); default: the nominal vehicle of the paper")
     parser.add_argument("--out", metavar="DIR", default="fmus/build",
@@ -30,6 +32,8 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
+    """Builds the FMUs (and the SSPs when every component is built) for ``args``; returns the
+    exit status."""
     platforms = resolve_platforms(args.platforms, field="--platforms") \
         if args.platforms is not None else None
     vehicle = load_vehicle(args.vehicle)

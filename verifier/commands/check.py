@@ -25,6 +25,7 @@ from ..errors import InputError
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Adds the arguments of ``verify check`` to ``parser``."""
     parser.add_argument("paths", nargs="+", metavar="PATH",
                         help="requirement files (YAML) or folders of them")
     parser.add_argument("--log", metavar="RUN", help="evaluate this recorded run (.mcap from "
@@ -112,6 +113,8 @@ class _Progress:
 
 
 def run(args) -> int:
+    """Verifies the requirement files of ``args`` (simulated, or from ``--log``) and writes their
+    reports; returns the exit status (non-zero when a requirement fails)."""
     from ..report import write_combined_reports, write_file_reports
     from ..requirements import verify_file
     from ..requirements.loader import load_requirement_file

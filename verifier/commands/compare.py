@@ -19,6 +19,8 @@ from ..units import UnitParseError, parse_quantity, ureg
 
 
 def add_arguments(parser) -> None:
+    """Adds the arguments of ``verify compare`` to ``parser`` (tolerances with their units,
+    e.g. '1 mm', '10 ms')."""
     parser.add_argument("baseline", metavar="BASELINE.mcap", help="the reference run")
     parser.add_argument("run", metavar="RUN.mcap", help="the run to compare with it")
     parser.add_argument("--signals", metavar="A,B", action="append",
@@ -86,6 +88,8 @@ def _abs_tols(specs: list[str], signals: dict) -> dict[str, float]:
 
 
 def run(args) -> int:
+    """Compares the signals of two MCAP logs within the tolerances of ``args``; returns the
+    exit status (non-zero when a signal differs)."""
     from ..compare import compare_signal, comparable_signals, figure
     from ..log import read_log
 

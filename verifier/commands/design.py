@@ -28,6 +28,7 @@ DESIGN_OPTIONS = {
 
 
 def add_arguments(parser) -> None:
+    """Adds the options of ``verify design`` to ``parser`` (quantities with their units)."""
     parser.add_argument("--vehicle", metavar="FILE", help="vehicle parameter file (YAML with units); "
                         "default: the nominal vehicle of the paper")
     parser.add_argument("--period", default="1 ms", help="controller sample period, with unit "
@@ -61,6 +62,8 @@ def design_inputs_from_options(args) -> DesignInputs:
 
 
 def run(args) -> int:
+    """Prints the LQG design for the vehicle and options of ``args`` (text or JSON); returns the
+    exit status."""
     vehicle = load_vehicle(args.vehicle)
     try:
         design = design_controller(vehicle, design_inputs_from_options(args))
@@ -92,6 +95,8 @@ def _mat(a, fmt="{:11.4g}") -> str:
 
 
 def format_text(d) -> str:
+    """The design ``d`` as text: LTI model, LQR, pole placement, Kalman filter and discrete LQG
+    (state in m, rad, m/s, rad/s; torque in N m; the period printed in ms)."""
     num = " ".join(f"{c:+.4g}" for c in d.tf_num)
     den = " ".join(f"{c:+.4g}" for c in d.tf_den)
     lines = [

@@ -19,6 +19,7 @@ from .plot import pick
 
 
 def add_arguments(parser) -> None:
+    """Adds the arguments of ``verify export`` to ``parser``."""
     parser.add_argument("log", metavar="RUN.mcap", help="a log written by verify or verify "
                         "simulate")
     parser.add_argument("--csv", metavar="OUT.csv", required=True, help="CSV file to write")
@@ -35,6 +36,8 @@ def _cell(v) -> str:
 
 
 def run(args) -> int:
+    """Writes the chosen signals of a log to CSV on the union of their time axes (time in s,
+    values in each signal's unit); returns the exit status."""
     from ..log import read_log
 
     log = read_log(args.log)

@@ -20,6 +20,7 @@ from ..errors import InputError
 
 
 def add_arguments(parser) -> None:
+    """Adds the options of ``verify falsify`` to ``parser``."""
     parser.add_argument("file", metavar="FILE.yaml", help="requirement file with a 'falsify:' "
                         "block")
     parser.add_argument("--budget", type=int, metavar="N",
@@ -48,6 +49,8 @@ def _positive(value, option):
 
 
 def run(args) -> int:
+    """Searches for a counterexample to the requirement file of ``args`` and writes the
+    falsification report; returns the exit status (1 when falsified)."""
     from ..report import write_falsification_reports, write_partial_falsification
     from ..requirements.loader import load_requirement_file
     from ..requirements.runs import FileOutcome, resolve_system, run_points

@@ -15,6 +15,7 @@ from ..names import did_you_mean
 
 
 def add_arguments(parser) -> None:
+    """Adds the arguments of ``verify plot`` to ``parser``."""
     parser.add_argument("log", metavar="RUN.mcap", help="a log written by verify or verify "
                         "simulate")
     parser.add_argument("signals", metavar="SIGNAL", nargs="+",
@@ -39,6 +40,8 @@ def pick(log, names: list[str], path: str) -> list:
 
 
 def run(args) -> int:
+    """Plots the chosen signals of a log against time in s, one axis per unit; shows the figure
+    or writes it to ``-o``. Returns the exit status."""
     import matplotlib
     from ..log import read_log
 

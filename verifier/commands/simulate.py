@@ -16,6 +16,8 @@ from .options import positive_quantity
 
 
 def add_arguments(parser) -> None:
+    """Adds the options of ``verify simulate`` to ``parser`` (``--step`` and ``--duration`` with
+    their units)."""
     parser.add_argument("scenario", metavar="SCENARIO.yaml",
                         help="YAML file with a top-level 'scenario:' block")
     parser.add_argument("--log", metavar="FILE.mcap",
@@ -47,6 +49,8 @@ def _time(text: str | None, option: str) -> float | None:
 
 
 def parse_sets(items: list[str]) -> dict[str, str]:
+    """``{'COMPONENT.VARIABLE': 'VALUE'}`` from the ``--set`` items (value text as given, its
+    unit read later); refuses an item without '=' or a component."""
     out: dict[str, str] = {}
     for item in items:
         name, sep, value = item.partition("=")
@@ -58,6 +62,7 @@ def parse_sets(items: list[str]) -> dict[str, str]:
 
 
 def run(args) -> int:
+    """Simulates the scenario file of ``args`` and writes its MCAP log; returns the exit status."""
     from ..master import export_scenario_ssp, simulate
 
     scenario = load_scenario_file(args.scenario)

@@ -20,6 +20,7 @@ from ..errors import InputError
 
 
 def add_arguments(parser) -> None:
+    """Adds the options of ``verify tune`` to ``parser``."""
     parser.add_argument("paths", nargs="+", metavar="FILE",
                         help="requirement files (YAML) or folders of them")
     parser.add_argument("--vary", action="append", required=True, metavar="design.INPUT",
@@ -41,6 +42,8 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
+    """Tunes the design inputs of ``--vary`` on the requirement files of ``args`` and writes the
+    tuned design file plus tuning.json; returns the exit status."""
     from ..requirements.loader import load_requirement_file
     from ..requirements.signals import default_catalog
     from ..report.results import write_json

@@ -122,4 +122,5 @@ def design_inputs_from_mapping(data: dict, *, base: DesignInputs | None = None, 
 
 
 def design_input_names() -> list[str]:
+    """Names of the fields of :class:`DesignInputs`, in order."""
     return [f.name for f in fields(DesignInputs)]

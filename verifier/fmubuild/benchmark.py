@@ -103,6 +103,8 @@ def benchmark(fmus: dict[str, Path], steps: int = 5000, h: float = 1e-3) -> dict
 
 
 def main(argv=None) -> int:
+    """Runs the FMU stepping benchmark for ``argv`` (``--fmus``, ``--steps``) and prints the
+    figures; returns the exit status."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--fmus", metavar="DIR", help="folder with built FMUs (default: build "
                         "into a temporary folder)")

@@ -43,6 +43,8 @@ def fmi_headers_dir() -> Path:
 
 
 def resolve_vehicle(vehicle: Vehicle | str | os.PathLike | None) -> Vehicle:
+    """``vehicle`` as a :class:`Vehicle`: itself, loaded from a file path, or the nominal
+    vehicle when None."""
     if vehicle is None or isinstance(vehicle, Vehicle):
         return vehicle or load_vehicle()
     return load_vehicle(vehicle)

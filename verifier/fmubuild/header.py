@@ -68,6 +68,8 @@ def _bounds(v) -> str:
 
 
 def header_text(spec: ModelSpec, guid: str) -> str:
+    """The C header (model_variables.h) of ``spec``: value references, start values and the
+    GUID ``guid``, shared with modelDescription.xml."""
     spec.check()
     ident = spec.model_identifier
     out = [f"/* Generated from the Python spec of {ident} by verifier.fmubuild.header. Do not edit:",

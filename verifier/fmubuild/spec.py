@@ -129,9 +129,11 @@ class ModelSpec:
         raise KeyError(f"{self.model_identifier}: no variable named {name!r}")
 
     def variable(self, name: str) -> Variable:
+        """The variable called ``name``."""
         return self.variables[self.index_of(name) - 1]
 
     def value_reference(self, name: str) -> int:
+        """The FMI value reference of the variable called ``name`` (its index from 0)."""
         return self.index_of(name) - 1
 
     @property
@@ -267,10 +269,12 @@ def vehicle_param(vehicle, name: str, description: str) -> Variable:
     return param(name, getattr(vehicle, name), unit, description, **bounds)
 
 def real_input(name: str, start: float, unit: str, description: str) -> Variable:
+    """A continuous Real input started at ``start`` in ``unit`` (an FMI unit name; SI)."""
     return Variable(name, "Real", "input", "continuous", description, start=float(start), unit=unit)
 
 
 def int_input(name: str, start: int, description: str) -> Variable:
+    """A discrete Integer input started at ``start`` (no unit)."""
     return Variable(name, "Integer", "input", "discrete", description, start=int(start))
 
 

@@ -74,10 +74,12 @@ class McapFile:
         return b.end()
 
     def start(self, profile: str, library: str) -> None:
+        """Writes the MCAP magic and the header record (``profile``, ``library``)."""
         self._out(MAGIC)
         self._out(self._record(Header(profile=profile, library=library)))
 
     def schema(self, name: str, encoding: str, data: bytes) -> int:
+        """Writes a schema record; returns its id (from 1)."""
         s = Schema(id=len(self._schemas) + 1, name=name, encoding=encoding, data=data)
         self._schemas.append(s)
         self._out(self._record(s))
@@ -85,6 +87,8 @@ class McapFile:
 
     def channel(self, topic: str, message_encoding: str, schema_id: int,
                 metadata: dict[str, str]) -> int:
+        """Writes a channel record on ``topic`` with the schema ``schema_id``; returns its id
+        (from 1)."""
         c = Channel(id=len(self._channels) + 1, topic=topic,
                     message_encoding=message_encoding, schema_id=schema_id,
                     metadata=dict(metadata))
@@ -94,6 +98,8 @@ class McapFile:
         return c.id
 
     def metadata(self, name: str, data: dict[str, str]) -> None:
+        """Writes a metadata record ``name`` with string ``data`` and indexes it for the
+        summary."""
         offset = self._pos
         rec = self._record(Metadata(name=name, metadata=data))
         self._out(rec)
@@ -153,6 +159,8 @@ class McapFile:
         st.chunk_count += 1
 
     def finish(self) -> None:
+        """Writes the data end, the summary (schemas, channels, statistics, indexes), its offsets
+        and the footer; the file is complete after this."""
         # no data-section CRC (0 = not computed, as the mcap writer's default): it would
         # cover the wallclock record, so reruns would differ outside it; chunks and the
         # summary carry their own CRCs

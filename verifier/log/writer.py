@@ -306,6 +306,8 @@ class LogWriter:
             self.metadata(name, data)
 
     def channel(self, component: str, fields: list[Field]) -> Channel:
+        """Registers ``component``'s channel (topic ``/component``, one protobuf message of
+        ``fields`` per communication point) and returns it."""
         proto = proto_names([f.name for f in fields])
         schema = file_descriptor_set(PACKAGE, component, list(zip(proto, [f.type for f in
                                                                            fields])))
@@ -359,6 +361,8 @@ class LogWriter:
         self._file.chunk(head + rec.tobytes(), indexes)
 
     def event(self, t: float, kind: str, component: str = "", message: str = "") -> None:
+        """Logs an event ``kind`` of ``component`` at time ``t`` in s (also as a Foxglove log
+        message at that time)."""
         from .mcap_file import message_record
         if self._events_id is None:
             sid = self._file.schema("verifier.event", "jsonschema",

@@ -163,6 +163,8 @@ def _fmt_dims(d: dict) -> str:
 
 
 def check_capabilities(insts: dict[str, FMUInstance]) -> None:
+    """Refuses two components of one FMU that declares canBeInstantiatedOnlyOncePerProcess,
+    naming the file and line of the second."""
     by_model: dict[str, list[str]] = {}
     for name, inst in insts.items():
         by_model.setdefault(inst.cs.modelIdentifier, []).append(name)

@@ -50,6 +50,7 @@ _LOGGER = fmi2CallbackLoggerTYPE(_route_message)
 
 
 def sha256(path: str | Path) -> str:
+    """Hex SHA-256 digest of the file at ``path``."""
     h = hashlib.sha256()
     with open(path, "rb") as f:
         for block in iter(lambda: f.read(1 << 20), b""):
@@ -116,10 +117,14 @@ class FMUInstance:
 
     # -- structure -----------------------------------------------------------------------
     def outputs(self) -> list:
+        """The output variables of a supported type (Real, Integer, Boolean), in model
+        description order."""
         return [v for v in self.variables.values() if v.causality == "output"
                 and v.type in SUPPORTED_TYPES]
 
     def inputs(self) -> list:
+        """The input variables of a supported type (Real, Integer, Boolean), in model description
+        order."""
         return [v for v in self.variables.values() if v.causality == "input"
                 and v.type in SUPPORTED_TYPES]
 
@@ -139,6 +144,8 @@ class FMUInstance:
 
     # -- lifecycle -----------------------------------------------------------------------
     def load(self) -> None:
+        """Unpacks the FMU and loads its library (crash reports then name this component);
+        raises ToolError when it cannot."""
         root = self._unzip_root or Path(tempfile.mkdtemp(prefix="fmu-"))
         target = root / self.name
         try:
@@ -169,6 +176,7 @@ class FMUInstance:
         dll.fmi2GetRealStatus.restype = ctypes.c_int
 
     def instantiate(self) -> None:
+        """Instantiates the FMU with a logger that keeps its messages in ``messages``."""
         from fmpy.logging import addLoggerProxy
 
         env = _next_env[0]
@@ -234,6 +242,8 @@ class FMUInstance:
         return t.value if st == FmiStatus.OK else None
 
     def free(self) -> None:
+        """Frees the instance, unloads the library (errors ignored) and removes the unpacked
+        folder it made; safe to call twice."""
         if self.slave is not None:
             try:
                 if self.component:

@@ -28,15 +28,21 @@ class Observer:
     """Base class: every hook does nothing."""
 
     def started(self, run) -> None:
+        """Called once before the first step of ``run``."""
         pass
 
     def event(self, run, event) -> None:
+        """Called for each ``event`` of ``run`` (its time in s)."""
         pass
 
     def chunk(self, run, k0: int, rows: int) -> None:
+        """Called when ``rows`` communication points from index ``k0`` are in the plans' chunk
+        buffers (values in SI units)."""
         pass
 
     def ended(self, run, end: dict, discard: bool = False) -> None:
+        """Called once after ``run`` with its ``end`` summary; ``discard`` when its output is to be
+        thrown away."""
         pass
 
 
@@ -52,12 +58,14 @@ class Recorder(Observer):
         return plan.row_bytes()
 
     def started(self, run) -> None:
+        """Preallocates the arrays of every component's fields for the ``run.n + 1`` points."""
         from .plan import _NP
         for p in run.plans:
             self.record[p.name] = {t: np.zeros((run.n + 1, p.chunk[t].shape[1]), dtype=_NP[t])
                                    for t in TYPES}
 
     def chunk(self, run, k0: int, rows: int) -> None:
+        """Copies the chunk's ``rows`` points into the arrays from index ``k0``."""
         for p in run.plans:
             rec = self.record[p.name]
             for t in TYPES:
@@ -65,6 +73,8 @@ class Recorder(Observer):
                     rec[t][k0:k0 + rows] = p.chunk[t][:rows]
 
     def signals(self, run, n_rows: int) -> dict:
+        """The first ``n_rows`` recorded points as ``{'component.variable': Signal}``, time in s,
+        values in each variable's (SI) unit."""
         from ..log.data import Signal
 
         out = {}
@@ -89,6 +99,7 @@ class LogObserver(Observer):
         self.channels = {}
 
     def started(self, run) -> None:
+        """Writes the run's metadata and one channel per component."""
         from ..log.writer import Field
 
         run.write_metadata(self.writer)
@@ -98,15 +109,18 @@ class LogObserver(Observer):
             self.channels[p.name] = self.writer.channel(p.name, fields)
 
     def event(self, run, event) -> None:
+        """Logs ``event`` (its time in s)."""
         self.writer.event(event.time, event.kind, event.component, event.message)
 
     def chunk(self, run, k0: int, rows: int) -> None:
+        """Writes the chunk's ``rows`` points from index ``k0`` to the log."""
         channels = [(self.channels[p.name], p.chunk) for p in run.plans]
         self.writer.write_chunk(run.t0, run.h, k0, rows,
                                 [(ch, chunk["Real"], chunk["Integer"], chunk["Boolean"])
                                  for ch, chunk in channels])
 
     def ended(self, run, end: dict, discard: bool = False) -> None:
+        """Closes the log with the ``end`` summary, or discards it."""
         if discard:
             self.writer.discard()
         else:

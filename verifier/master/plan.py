@@ -62,9 +62,11 @@ class TypedBuffer:
         return len(self.inputs)
 
     def index_out(self, name: str) -> int:
+        """Position of the output ``name`` in :attr:`outputs`."""
         return [v.name for v in self.outputs].index(name)
 
     def index_in(self, name: str) -> int:
+        """Position of the input ``name`` in :attr:`inputs`."""
         return [v.name for v in self.inputs].index(name)
 
 

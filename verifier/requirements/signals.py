@@ -49,9 +49,12 @@ class SignalCatalog:
         return len(self.signals)
 
     def names(self) -> list[str]:
+        """The signal names, sorted."""
         return sorted(self.signals)
 
     def suggestion(self, name: str) -> str:
+        """A " (did you mean '...'?)" hint for the unknown signal ``name`` (also for a misspelt
+        component), or ''."""
         hint = did_you_mean(name, self.names())
         if not hint:  # a misspelt component: try the variable part alone
             var = name.rpartition(".")[2]

@@ -103,6 +103,7 @@ class TrialResult:
     restarts: int = 0
 
     def to_dict(self) -> dict:
+        """The trial as a JSON-ready dict (trial numbered from 1)."""
         return {"trial": self.index + 1, "seed": self.seed, "falsified": self.falsified,
                 "simulations": self.simulations, "restarts": self.restarts,
                 "best": self.best, "evaluations": self.evaluations}
@@ -144,6 +145,7 @@ class Campaign:
                     t.simulations for t in self.trials) if n else None)}
 
     def verdict(self) -> str:
+        """One line: falsified in how many trials, or not within the budget."""
         if self.falsified:
             return (f"falsified in {self.falsified} of {len(self.trials)} trials "
                     f"(counterexample: robustness {self.best['robustness']:+.4g})")
@@ -151,6 +153,7 @@ class Campaign:
                 f"({len(self.trials)} trials)")
 
     def to_dict(self) -> dict:
+        """The campaign as a JSON-ready dict: settings, statistics, verdict and trials."""
         stats = self.statistics()
         return {"method": self.method,
                 "optimizer": OPTIMIZER_NAMES[self.method],

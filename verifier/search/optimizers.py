@@ -45,9 +45,11 @@ class Trace:
         return len(self.values)
 
     def best_index(self) -> int:
+        """Index of the smallest value (the first if tied)."""
         return int(np.argmin(self.values))
 
     def running_minimum(self) -> list[float]:
+        """The smallest value so far after each evaluation."""
         return np.minimum.accumulate(np.asarray(self.values, float)).tolist()
 
 

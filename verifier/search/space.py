@@ -41,6 +41,7 @@ class Dimension:
         return (value - self.low) / (self.high - self.low)
 
     def text(self, value: float) -> str:
+        """``value`` as quantity text with :attr:`unit`, e.g. '0.1 s'."""
         return f"{value:.12g} {self.unit}".strip()
 
 
@@ -61,6 +62,7 @@ class Box:
         return {d.path: d.value(x) for d, x in zip(self.dimensions, u)}
 
     def describe(self) -> list[dict[str, Any]]:
+        """Each dimension as a dict: parameter, low and high in its unit, unit, scale."""
         return [{"parameter": d.path, "low": d.low, "high": d.high, "unit": d.unit,
                  "scale": "log" if d.log else "linear"} for d in self.dimensions]
 

@@ -183,6 +183,7 @@ class DesignEvaluation:
     error: str | None = None
 
     def to_dict(self) -> dict:
+        """The evaluation as a JSON-ready dict."""
         return {"design": self.design, "objective": self.objective, "passed": self.passed,
                 "error": self.error, "margins": self.margins}
 
@@ -235,6 +236,8 @@ class TuneResult:
         return self.evaluations[self.best]
 
     def to_dict(self) -> dict:
+        """The tuning as a JSON-ready dict (tuning.json): settings, before and after, and every
+        evaluation numbered from 1."""
         return {"vary": self.box.describe(), "seed": self.seed, "budget": self.budget,
                 "complete": self.complete,
                 "optimizer": "CMA-ES (cma) on the log-scaled design inputs, from the default",

@@ -106,6 +106,7 @@ class SspPackage:
         return names
 
     def names(self) -> set[str]:
+        """The names of the package's entries."""
         return set(self._names)
 
     @property
@@ -167,6 +168,7 @@ class SspPackage:
         return target
 
     def close(self):
+        """Closes the package's zip file, if open."""
         if self._zip is not None:
             self._zip.close()
 

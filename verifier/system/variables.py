@@ -36,6 +36,7 @@ class UnitDefinition:
     offset: float = 0.0
 
     def to_si(self, value: float) -> float:
+        """``value`` in this unit converted to SI: ``factor * value + offset``."""
         return self.factor * value + self.offset
 
 
