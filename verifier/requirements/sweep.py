@@ -196,13 +196,7 @@ def parse_search(node: Node, block: dict, scenario: Scenario, ids: list[str]) ->
     if not low <= minimum <= high:
         raise node.error("search.minimum", f"minimum {block['minimum']} is outside the search "
                          f"range [{block['from']}, {block['to']}]")
-    subset = block.get("requirements")
-    if subset is not None:
-        for j, rid in enumerate(subset):
-            if rid not in ids:
-                from ..scenario import did_you_mean
-                raise node.error(f"search.requirements.{j}", f"unknown requirement id "
-                                 f"'{rid}'{did_you_mean(rid, ids)}")
+    subset = requirement_subset(node, "search", block, ids)
     shown = qs["minimum"].unit
     # every trial value must parse in the scenario
     scenario_with(node, {param: block["to"]})
@@ -237,3 +231,15 @@ def scenario_with(node: Node, values: dict[str, Any], text: str | None = None) -
         text = (f"# {node.file} with {changes}\n"
                 + yaml.safe_dump(doc, sort_keys=False, allow_unicode=True))
     return replace(scenario, text=text)
+
+
+def requirement_subset(node, key: str, block: dict, ids) -> list | None:
+    """The ``requirements:`` list of a ``search:`` or ``falsify:`` block (None: all of the
+    file's), each id checked against the file's ``ids`` with a located error."""
+    subset = block.get("requirements")
+    for j, rid in enumerate(subset or ()):
+        if rid not in ids:
+            from ..names import did_you_mean
+            raise node.error(f"{key}.requirements.{j}", f"unknown requirement id "
+                             f"'{rid}'{did_you_mean(rid, ids)}")
+    return subset

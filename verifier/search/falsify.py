@@ -56,6 +56,7 @@ def parse_falsify(node, block: dict, scenario, ids: list[str]) -> FalsifySpec:
     """The ``falsify:`` block (already checked against the JSON Schema): every bound with a
     unit of the right dimension, low below high, known requirement ids; errors at file:line."""
     from ..requirements.loader import Quantity, display_unit, parameter_unit, scenario_with
+    from ..requirements.sweep import requirement_subset
     dims = []
     for key, bounds in block["vary"].items():
         path = f"falsify.vary.{key}"
@@ -77,13 +78,7 @@ def parse_falsify(node, block: dict, scenario, ids: list[str]) -> FalsifySpec:
     box = Box(tuple(dims))
     for corner in (0.0, 1.0):   # every trial value must parse in the scenario
         scenario_with(node, box.point([corner] * box.size))
-    subset = block.get("requirements")
-    if subset is not None:
-        from ..names import did_you_mean
-        for j, rid in enumerate(subset):
-            if rid not in ids:
-                raise node.error(f"falsify.requirements.{j}", f"unknown requirement id "
-                                 f"'{rid}'{did_you_mean(rid, ids)}")
+    subset = requirement_subset(node, "falsify", block, ids)
     return FalsifySpec(box=box, requirements=subset, budget=block.get("budget", DEFAULT_BUDGET),
                        trials=block.get("trials", 1), seed=block.get("seed", 0),
                        method=block.get("method", "cma"), line=node.line("falsify"))
