@@ -118,7 +118,10 @@ def test_ctrl_c_writes_a_valid_report_marked_incomplete(tmp_path, jobs):
     """Ctrl-C at a terminal: SIGINT to the whole process group (the workers of the
     LocalCluster too), after a few samples finished."""
     path = tmp_path / "campaign.yaml"
-    path.write_text(CAMPAIGN.replace("samples: 6", "samples: 60"))
+    # enough samples that the run cannot end before the interrupt arrives: progress comes
+    # per batch (about four per worker), and the samples got fast (seen: done at 60)
+    n = 600
+    path.write_text(CAMPAIGN.replace("samples: 6", f"samples: {n}"))
     out = tmp_path / "out"
     proc = subprocess.Popen([sys.executable, "-m", "verifier.cli", str(path), "--out", str(out),
                              "--jobs", jobs], cwd=tmp_path, stdout=subprocess.PIPE,
@@ -129,7 +132,7 @@ def test_ctrl_c_writes_a_valid_report_marked_incomplete(tmp_path, jobs):
     deadline = time.monotonic() + 300
     for line in proc.stdout:
         seen.append(line)
-        m = re.search(r"\[(\d+)/60\]", line)
+        m = re.search(rf"\[(\d+)/{n}\]", line)
         if m and int(m.group(1)) >= 2:
             break
         assert time.monotonic() < deadline, "".join(seen)
@@ -140,7 +143,7 @@ def test_ctrl_c_writes_a_valid_report_marked_incomplete(tmp_path, jobs):
     res = json.loads((out / "results.json").read_text())
     c = res["campaign"]
     assert res["complete"] is False and res["passed"] is False
-    assert c["verdict"] == "incomplete" and 2 <= c["samples"] < 60 and c["requested"] == 60
+    assert c["verdict"] == "incomplete" and 2 <= c["samples"] < n and c["requested"] == n
     finished = [r for r in c["runs"] if r is not None]
     assert len(finished) == c["samples"]
     assert "incomplete" in (out / "report.md").read_text().lower()
