@@ -1,6 +1,6 @@
 """Benchmark of the co-simulation master against its limit and against ecos (not a test).
 
-    python benchmarks/bench_master.py [--duration 30] [--repeat 5] [--baseline DIR]
+    python benchmarks/bench_master.py [--duration 30] [--repeat 5] [--baseline DIR|REV]
 
 On the sine scenario (0.5 m / 15 s, 1 ms, 4 FMUs) exported once as a stand-alone SSP
 (``verify simulate --export-ssp``), measured side by side in one run, CPU time (user + system,
@@ -15,9 +15,16 @@ round 2...), so a change in machine load hits every configuration alike:
 * ``verify simulate --no-log`` and ``--log``, whole process;
 * ``simulate()`` in-process: the stepping loop (``RunResult.loop_cpu``), without and with
   the MCAP log, with the compiled kernel and with the Python reference loop;
-* ``verify requirements/`` (every shipped requirement file, ``--jobs 1``); with
-  ``--baseline DIR`` (a checkout of an earlier version) this version and the baseline both
-  verify the baseline's requirement files, so both sides do the same work;
+* ``verify requirements/`` (``--jobs 1``) against a baseline version: this version and the
+  baseline both verify the baseline's own requirement files, so both sides do the same work.
+  ``--baseline`` is a checkout folder or a git revision, by default :data:`BASELINE` (issue
+  8's "today", the last commit of 2026-12-15), taken from this repository's history with
+  ``git archive`` into the work folder (a fresh clone has it; without git or history the
+  rows say so and are skipped). The baseline runs from its own sources (``PYTHONPATH``,
+  checked) with this environment's packages and builds its own FMUs into its own cache
+  folder (keyed by its sources) in an untimed warm-up run; both sides get a warm-up.
+  These two rows alternate in their own ``--req-repeat`` rounds (default 3: a baseline
+  round takes about a minute), after the simulation rows;
 
 The package's byte code is compiled first (as installing it does), for this version and the
 baseline alike.
@@ -42,6 +49,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 HERE = Path(__file__).resolve().parent
+#: issue 8's "today" (2026-12-15): the version verify requirements/ is compared against
+BASELINE = "027de96"
 sys.path.insert(0, str(ROOT))
 
 SCENARIO = """scenario:
@@ -229,12 +238,78 @@ def _harness(work: Path) -> Path:
     return exe
 
 
+def baseline_checkout(spec: str, work: Path) -> tuple[Path | None, str]:
+    """The baseline's source folder: ``spec`` itself when it is a folder, else the git
+    revision ``spec`` of this repository extracted with ``git archive`` into ``work``;
+    ``(None, why)`` when that cannot be done."""
+    if Path(spec).is_dir():
+        return Path(spec).resolve(), ""
+    import io
+    import tarfile
+    try:
+        cp = subprocess.run(["git", "-C", str(ROOT), "archive", "--format=tar", spec],
+                            capture_output=True)
+    except OSError as exc:
+        return None, f"no git ({exc.strerror})"
+    if cp.returncode != 0:
+        return None, f"git archive {spec}: {cp.stderr.decode(errors='replace').strip()[:160]}"
+    dest = work / f"baseline-{spec}"
+    with tarfile.open(fileobj=io.BytesIO(cp.stdout)) as tar:
+        tar.extractall(dest, filter="data") if hasattr(tarfile, "data_filter") \
+            else tar.extractall(dest)
+    return dest, ""
+
+
+def _runs_from(root: Path, env: dict, cwd: Path) -> bool:
+    """Whether ``python -m verifier.cli`` started with ``env`` in ``cwd`` imports the package
+    under ``root`` (and not another copy, e.g. this version's editable install)."""
+    cp = subprocess.run([sys.executable, "-c", "import verifier; print(verifier.__file__)"],
+                        cwd=cwd, env=env, capture_output=True, text=True)
+    return cp.returncode == 0 and Path(cp.stdout.strip()).resolve().is_relative_to(
+        root.resolve())
+
+
+def requirement_configs(spec: str | None, work: Path) -> list:
+    """The ``verify requirements/`` rows: ``(name, key, run)`` of this version and the
+    baseline ``spec`` (see the module docstring), both on the baseline's files."""
+    base, why = (None, "") if spec in (None, "", "none") else baseline_checkout(spec, work)
+    if why:
+        print(f"verify requirements/: no baseline ({why}); this version's files alone")
+    req = str((base or ROOT) / "requirements")
+    sides = [("now", ROOT, os.environ.copy())]
+    if base is not None:
+        _byte_compile(base)
+        sides.append(("baseline", base, dict(os.environ, PYTHONPATH=str(base))))
+    out = []
+    for side, root, env in sides:
+        if not _runs_from(root, env, work):
+            print(f"verify requirements/: the {side} side would not run from {root}; skipped")
+            continue
+        cmd = [sys.executable, "-m", "verifier.cli", req, "--jobs", "1", "--out",
+               str(work / f"rep-{side}")]
+        _child(cmd, work, env=env)   # warm-up: builds the side's FMUs into its cache
+
+        def run(cmd=cmd, env=env):
+            cpu, cp = _child(cmd, work, env=env)
+            last = (cp.stdout.strip().splitlines() or [""])[-1]
+            return cpu, "ok" if cp.returncode in (0, 1) and last.startswith("summary:") \
+                else f"exit {cp.returncode}: {(cp.stderr or cp.stdout).strip()[-200:]}"
+        label = base.name if Path(spec).is_dir() else spec
+        name = (f"verify {'baseline ' if base else ''}requirements/ (--jobs 1)"
+                if side == "now" else f"  same, baseline {label}")
+        out.append((name, "req" if side == "now" else "req_base", run))
+    return out
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--duration", type=float, default=30.0, help="simulated seconds")
     ap.add_argument("--repeat", type=int, default=5, help="rounds (median kept; >= 5)")
-    ap.add_argument("--baseline", help="checkout of an earlier version for the verify "
-                    "requirements/ comparison")
+    ap.add_argument("--baseline", default=BASELINE, help="earlier version for the verify "
+                    "requirements/ comparison: a checkout folder or a git revision (default "
+                    f"{BASELINE}); 'none': this version's requirements/ alone")
+    ap.add_argument("--req-repeat", type=int, default=3,
+                    help="alternating rounds of the verify requirements/ rows (median kept)")
     ap.add_argument("--no-requirements", action="store_true",
                     help="skip the verify requirements/ rows")
     ap.add_argument("--one", help=argparse.SUPPRESS)
@@ -310,22 +385,8 @@ def main() -> int:
              str(args.duration), "--noParallel", "--csvConfig", str(csv_cfg), "-l", "warn"]))
     else:
         configs = [c for c in configs if not c[1].startswith("ecos")]
-    if not args.no_requirements:
-        # same work on both sides: with a baseline, both versions verify the baseline's own
-        # requirement files (a later version's files may use blocks the baseline refuses)
-        base = Path(args.baseline).resolve() if args.baseline else None
-        req = str((base or ROOT) / "requirements")
-        configs.append((f"verify {'baseline ' if base else ''}requirements/ (--jobs 1)", "req",
-                        proc([*verify, req, "--jobs", "1", "--out", str(work / "rep")])))
-        if base is not None:
-            _byte_compile(base)
-            env = dict(os.environ, PYTHONPATH=str(base))
-
-            def baseline():
-                cpu, cp = _child([py, "-m", "verifier.cli", req, "--jobs", "1", "--out",
-                                  str(work / "rep-base")], work, env=env)
-                return cpu, "ok" if cp.returncode in (0, 1) else f"exit {cp.returncode}"
-            configs.append((f"  same, baseline {base.name}", "req_base", baseline))
+    req_configs = [] if args.no_requirements else \
+        requirement_configs(args.baseline, work)
 
     samples: dict[str, list[float]] = {key: [] for _, key, _ in configs}
     status: dict[str, str] = {}
@@ -335,13 +396,19 @@ def main() -> int:
             samples[key].append(cpu)
             if st not in ("ok", "completed") or key not in status:
                 status[key] = st
+    for _ in range(args.req_repeat if req_configs else 0):   # their own alternating rounds
+        for _, key, run in req_configs:
+            cpu, st = run()
+            samples.setdefault(key, []).append(cpu)
+            if st != "ok" or key not in status:
+                status[key] = st
     med = {k: statistics.median(v) for k, v in samples.items()}
 
     print(f"sine scenario, {args.duration:g} s at 1 ms ({steps} steps), 4 FMUs, exported SSP; "
           f"CPU time, median of {args.repeat} alternating rounds (load average "
           f"{os.getloadavg()[0]:.1f} on {os.cpu_count()} cores; the tool's byte code compiled)")
     print(f"| run | CPU s | per 1 ms step | status |\n|---|---|---|---|")
-    for name, key, _ in configs:
+    for name, key, _ in configs + req_configs:
         per = f"{1e6 * med[key] / steps:.1f} us" if not key.startswith("req") else "-"
         print(f"| {name} | {med[key]:.3f} | {per} | {status[key]} |")
     print()

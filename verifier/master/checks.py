@@ -6,6 +6,7 @@ checked against its FMU variable with its unit."""
 from __future__ import annotations
 
 import math
+from functools import lru_cache
 from typing import Any
 
 from ..errors import InputError, ToolError
@@ -118,7 +119,14 @@ def _dims_of(inst: FMUInstance, system: SystemStructure, unit: str | None):
     u = _unit_def(inst, system, unit)
     if u is None:
         return None
-    return base_unit_dimensions(u[2])
+    return dict(_dimensions(tuple(u[2])))   # a copy: callers may keep it
+
+
+@lru_cache(maxsize=256)
+def _dimensions(exponents: tuple) -> dict:
+    # pint builds the dimensionality anew each time (about 0.1 ms); a run asks for it
+    # about 500 times, with a handful of distinct exponent tuples
+    return base_unit_dimensions(exponents)
 
 
 def _coerce(name: str, v, value, dims, inst, system, error) -> Any:

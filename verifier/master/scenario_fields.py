@@ -4,6 +4,8 @@ scenario sets and nothing in the system consumes is refused, naming its file and
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 from ..errors import InputError
 
 #: scenario field -> prefixes of the parameters it sets (verifier.scenario.scenario_parameters)
@@ -22,17 +24,7 @@ def given_fields(scenario) -> dict[str, int | None]:
     judged by its values: a non-empty initial state, a push, a non-default setpoint)."""
     out: dict[str, int | None] = {}
     if scenario.text:
-        import yaml
-        try:
-            root = yaml.compose(scenario.text)
-        except yaml.YAMLError:
-            root = None
-        block = _child(root, "scenario")
-        for key in _TARGETS:
-            node = _key_node(block, key)
-            if node is not None:
-                out[key] = node.start_mark.line + 1
-        return out
+        return dict(_field_lines(scenario.text))
     from ..scenario import Scenario, Setpoint
     default = Scenario()
     if scenario.initial_state:
@@ -45,6 +37,28 @@ def given_fields(scenario) -> dict[str, int | None]:
     # only a seed written in a file is taken as meant for the sensors
     del default
     return out
+
+
+@lru_cache(maxsize=16)
+def _field_lines(text: str) -> tuple[tuple[str, int], ...]:
+    """``(field, line)`` of the fields of :data:`_TARGETS` the text's scenario block sets.
+    Cached: every run of a sweep or campaign has the same text, and composing the whole
+    file again per run cost about 7 ms for a shipped file (seconds for one of 5,000
+    requirements); libyaml's composer (20x faster) when PyYAML has it: the text was parsed
+    and checked already, only key lines are read here."""
+    import yaml
+    loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+    try:
+        root = yaml.compose(text, Loader=loader)
+    except yaml.YAMLError:
+        root = None
+    block = _child(root, "scenario")
+    out = []
+    for key in _TARGETS:
+        node = _key_node(block, key)
+        if node is not None:
+            out.append((key, node.start_mark.line + 1))
+    return tuple(out)
 
 
 def _key_node(mapping, key):

@@ -10,7 +10,15 @@ over the sweep points - are written once, as the PNG bytes the page embeds, to
 
     {"requirement": {id: {"file", "sha256"} | null},
      "shown": {id: {"file", "sha256"}},
-     "sweep": [{"signal", "file", "sha256"}]}      # file null: no point has the signal
+     "sweep": [{"signal", "file", "sha256"}],      # file null: no point has the signal
+     "omitted": [id]}                              # not drawn: beyond MAX_FIGURES
+
+A page draws at most :data:`MAX_FIGURES` requirement figures: the failing requirements
+first, then the passing ones, each in file order. A figure costs about 0.1 s of CPU
+(matplotlib lays out and rasterises every tick label and the legend), a requirement's
+evaluation and its lines in the reports well under 1 ms, so a file of 5,000 requirements
+would otherwise spend ten minutes drawing pictures nobody scrolls through. The ids left
+out are listed in ``omitted`` and the page says so; every number stays in the tables.
 
 Why the images and not the traces: the page is then rebuilt byte for byte whatever
 matplotlib does on another machine, the rebuild needs no plotting, and the folder stays
@@ -30,15 +38,30 @@ from . import plots
 
 #: folder of the figure files, beside results.json
 FOLDER = "figures"
+#: requirement figures drawn per page (failing requirements first; see the module docstring)
+MAX_FIGURES = 40
+
+
+def drawn_ids(results) -> set[str]:
+    """The ids of ``results`` (CheckResults, in file order) whose figures are drawn: the
+    failing ones first, then the passing ones, in file order, at most :data:`MAX_FIGURES`."""
+    order = [r.id for r in results if not r.passed] + [r.id for r in results if r.passed]
+    return set(order[:MAX_FIGURES])
 
 
 def trace_figures(outcome) -> dict:
     """The trace figures of ``outcome`` (a FileOutcome) as base64 PNG (None: nothing to
-    draw): ``{"requirement": {id: png}, "shown": {id: png}, "sweep": [(signal, png)]}``."""
+    draw): ``{"requirement": {id: png}, "shown": {id: png}, "sweep": [(signal, png)],
+    "omitted": [id]}`` (``omitted``: not drawn, beyond :data:`MAX_FIGURES`)."""
     rf = outcome.rf
     shows = {q.id: q.show for q in rf.requirements if getattr(q, "show", None)}
-    out: dict = {"requirement": {}, "shown": {}, "sweep": []}
+    out: dict = {"requirement": {}, "shown": {}, "sweep": [], "omitted": []}
+    drawn = drawn_ids(outcome.nominal.results)
     for r in outcome.nominal.results:
+        if r.id not in drawn:
+            out["requirement"][r.id] = None
+            out["omitted"].append(r.id)
+            continue
         out["requirement"][r.id] = plots.requirement_figure(r)
         if r.id in shows:
             extra = plots.signals_figure(outcome.nominal.traces, shows[r.id],
@@ -80,7 +103,7 @@ def write_figures(outcome, out_dir: str | Path) -> dict:
         return {"file": f"{FOLDER}/{name}", "sha256": hashlib.sha256(data).hexdigest()}
 
     ids = list(figs["requirement"])
-    return {
+    ref = {
         "requirement": {rid: put(png, f"requirement-{i + 1}.png")
                         for i, (rid, png) in enumerate(figs["requirement"].items())},
         "shown": {rid: put(png, f"shown-{ids.index(rid) + 1}.png")
@@ -89,6 +112,9 @@ def write_figures(outcome, out_dir: str | Path) -> dict:
                                      or {"file": None, "sha256": None})}
                   for j, (sig, png) in enumerate(figs["sweep"])],
     }
+    if figs["omitted"]:   # only then, so results.json of a short file is as before
+        ref["omitted"] = figs["omitted"]
+    return ref
 
 
 def load_figures(ref: dict | None, base: Path, results: str, line) -> dict:
@@ -97,7 +123,7 @@ def load_figures(ref: dict | None, base: Path, results: str, line) -> dict:
     the one recorded, is an :class:`InputError` naming results.json, the line (``line``:
     field path -> line) and the field."""
     if not ref:
-        return {"requirement": {}, "shown": {}, "sweep": []}
+        return {"requirement": {}, "shown": {}, "sweep": [], "omitted": []}
 
     def get(entry: dict | None, field: str) -> str | None:
         if entry is None or entry.get("file") is None:
@@ -121,4 +147,5 @@ def load_figures(ref: dict | None, base: Path, results: str, line) -> dict:
         "shown": {rid: get(e, f"figures.shown.{rid}") for rid, e in ref["shown"].items()},
         "sweep": [(e["signal"], get(e, f"figures.sweep.{j}"))
                   for j, e in enumerate(ref["sweep"])],
+        "omitted": list(ref.get("omitted") or ()),
     }

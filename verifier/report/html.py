@@ -58,7 +58,8 @@ def file_html(res: dict, figures: dict | None = None) -> str:
     its trace figures (``figures``: base64 PNG, :func:`verifier.report.figures.load_figures`)."""
     figures = figures or {}
     parts = _head(res)
-    parts += _requirements(res, figures.get("requirement") or {}, figures.get("shown") or {})
+    parts += _requirements(res, figures.get("requirement") or {}, figures.get("shown") or {},
+                           figures.get("omitted") or ())
     if res.get("sweep"):
         parts += _sweep(res, figures.get("sweep") or ())
     if res.get("search"):
@@ -99,8 +100,9 @@ def _head(res: dict) -> list[str]:
     return parts
 
 
-def _requirements(res: dict, drawn: dict, shown: dict) -> list[str]:
-    """The requirements table, then each requirement with its figures."""
+def _requirements(res: dict, drawn: dict, shown: dict, omitted=()) -> list[str]:
+    """The requirements table, then each requirement with its figures (none for the ids
+    in ``omitted``: beyond the page's figure budget, said once above and at each)."""
     parts = []
     # summary table
     parts.append("<h2>Requirements</h2><table><tr><th>id</th><th>requirement</th>"
@@ -116,12 +118,21 @@ def _requirements(res: dict, drawn: dict, shown: dict) -> list[str]:
                         if r.get("expected_failure") else "")
                      + f"</td><td>{_margin(r)}</td><td>{wt}</td></tr>")
     parts.append("</table>")
+    omitted = set(omitted)
+    if omitted:
+        n = len(res["requirements"])
+        parts.append(f"<p class='small'>Figures are drawn for {n - len(omitted)} of the {n} "
+                     "requirements (the failing ones first, then the passing ones in file "
+                     f"order); the other {len(omitted)} have none, their verdicts and margins "
+                     "are in the table above.</p>")
     for r in res["requirements"]:
+        none = "<br><span class='small'>(no figure: beyond the page's figure budget)</span>" \
+            if r["id"] in omitted else ""
         parts.append(f"<div class='req' id='req-{_e(r['id'])}'><b>{_e(r['id'])}</b> — "
                      f"{_e(r['text'])} ({_e(r['source'])}) {_verdict(r['passed'])}, margin "
                      f"{_margin(r)}<br><span class='small'>{_e(r['message'])}</span><br>"
                      f"{_img(drawn.get(r['id']), r['id'])}"
-                     f"{_img(shown.get(r['id']), r['id'] + ' signals')}</div>")
+                     f"{_img(shown.get(r['id']), r['id'] + ' signals')}{none}</div>")
     return parts
 
 

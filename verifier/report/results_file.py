@@ -74,7 +74,8 @@ _FIGURE = _obj({"file": _STR, "sha256": _SHA256}, null=True)
 _FIGURES = _obj({"requirement": {"type": "object", "additionalProperties": _FIGURE},
                  "shown": {"type": "object", "additionalProperties": _FIGURE},
                  "sweep": _arr(_obj({"signal": _STR, "file": _STR_OR_NULL,
-                                     "sha256": {"anyOf": [_SHA256, {"type": "null"}]}}))})
+                                     "sha256": {"anyOf": [_SHA256, {"type": "null"}]}}))},
+                {"omitted": _arr(_STR)})
 _FILE = _obj({
     "schema": {"const": SCHEMA}, "file": _STR, "id": _STR, "title": _STR,
     "source": _STR_OR_NULL, "passed": _BOOL, "mode": _STR, "log": _STR_OR_NULL,
