@@ -22,7 +22,8 @@ round 2...), so a change in machine load hits every configuration alike:
   ``git archive`` into the work folder (a fresh clone has it; without git or history the
   rows say so and are skipped). The baseline runs from its own sources (``PYTHONPATH``,
   checked) with this environment's packages and builds its own FMUs into its own cache
-  folder (keyed by its sources) in an untimed warm-up run; both sides get a warm-up.
+  folder (keyed by its sources) in an untimed warm-up run of its smallest file; both
+  sides get a warm-up.
   These two rows alternate in their own ``--req-repeat`` rounds (default 3: a baseline
   round takes about a minute), after the simulation rows;
 
@@ -287,7 +288,10 @@ def requirement_configs(spec: str | None, work: Path) -> list:
             continue
         cmd = [sys.executable, "-m", "verifier.cli", req, "--jobs", "1", "--out",
                str(work / f"rep-{side}")]
-        _child(cmd, work, env=env)   # warm-up: builds the side's FMUs into its cache
+        # warm-up on the smallest file: builds the side's FMUs into its cache folder
+        small = min(Path(req).glob("*.yaml"), key=lambda p: p.stat().st_size)
+        _child([*cmd[:3], str(small), "--jobs", "1", "--out", str(work / f"warm-{side}")],
+               work, env=env)
 
         def run(cmd=cmd, env=env):
             cpu, cp = _child(cmd, work, env=env)

@@ -49,6 +49,14 @@ def _route_message(env, instance, status, category, message):
 _LOGGER = fmi2CallbackLoggerTYPE(_route_message)
 
 
+#: FMU file SHA-256 -> (model description, variable records, unit definitions) of an FMU
+#: found usable: every run of a sweep or campaign extracts the same FMUs anew, and reading
+#: their descriptions again cost about 10 ms per FMU and run. Same bytes, same description;
+#: none of the three is changed after it is read.
+_DESCRIBED: dict[str, tuple] = {}
+_MAX_DESCRIBED = 64
+
+
 def sha256(path: str | Path) -> str:
     """Hex SHA-256 digest of the file at ``path``."""
     h = hashlib.sha256()
@@ -84,8 +92,10 @@ class FMUInstance:
         self.path = Path(fmu_path)
         self.where = where
         label = f"{where}: component '{name}'" if where else f"component '{name}'"
+        self.sha256 = sha256(self.path)
+        known = _DESCRIBED.get(self.sha256)
         try:
-            md = read_model_description(str(self.path), validate=False)
+            md = known[0] if known else read_model_description(str(self.path), validate=False)
         except Exception as exc:  # fmpy raises assorted errors for broken archives/XML
             raise InputError(f"{label}: cannot read {self.path.name}: {exc}") from None
         if md.fmiVersion != "2.0":
@@ -98,16 +108,20 @@ class FMUInstance:
         if cs.needsExecutionTool:
             raise InputError(f"{label}: {self.path.name} needs an external execution tool "
                              "(needsExecutionTool=true), which this master cannot provide")
-        if platform not in supported_platforms(str(self.path)):
+        if not known and platform not in supported_platforms(str(self.path)):
             raise InputError(f"{label}: {self.path.name} has no binary for {platform}")
+        if not known:
+            # name -> VariableRecord (unit, display unit, min, max, nominal resolved through
+            # the variable's declaredType), and the unit definitions
+            known = _DESCRIBED[self.sha256] = (md, variable_records(md), unit_definitions(md))
+            while len(_DESCRIBED) > _MAX_DESCRIBED:
+                del _DESCRIBED[next(iter(_DESCRIBED))]
         self.md = md
         self.cs = cs
-        #: name -> VariableRecord (unit, display unit, min, max, nominal resolved through
-        #: the variable's declaredType): the one record the checks, plan and log use
-        self.variables = variable_records(md)
-        self.units = unit_definitions(md)
+        #: name -> VariableRecord: the one record the checks, plan and log use (read only)
+        self.variables = known[1]
+        self.units = known[2]
         self.stateful = len(md.derivatives) > 0
-        self.sha256 = sha256(self.path)
         self._unzip_root = Path(unzip_dir) if unzip_dir else None
         self.unzip_dir: str | None = None
         self.slave: FMU2Slave | None = None

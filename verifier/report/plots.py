@@ -22,6 +22,15 @@ _MARGINS = {"left": 0.1, "right": 0.98, "bottom": 0.16, "top": 0.9}
 _MAX_POINTS = 6000   # decimation for drawing only; the worst point is drawn exactly
 
 
+def _layout(fig, *, left: float = 0.1) -> None:
+    """Fixed margins in inches (room for tick labels, axis labels, a title line), not
+    tight_layout(): it renders the whole figure once more to measure it, 40 % of a
+    figure's cost."""
+    h = fig.get_figheight()
+    fig.subplots_adjust(left=left, right=0.98, bottom=0.48 / h, top=1.0 - 0.3 / h,
+                        hspace=0.12 * 3.0 / max(h, 3.0) if len(fig.axes) > 1 else None)
+
+
 def _png(fig) -> str:
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=_DPI, metadata={"Software": None})
@@ -56,9 +65,11 @@ def requirement_figure(result, *, signal_unit_label: str | None = None) -> str |
     ax.set_xlabel("t [s]")
     ax.grid(True, lw=0.3)
     ax.legend(loc="best", fontsize=7)
+    # y given: the title is not re-placed above the tick labels' bounding box at every draw
+    # (a quarter of the drawing; the x axis has no ticks at the top)
     ax.set_title(f"{result.id}: {'pass' if result.passed else 'FAIL'}"
                  + ("" if result.margin is None else f", margin {result.margin:+.4g} {unit}"),
-                 fontsize=9)
+                 fontsize=9, y=1.0)
     # fixed margins, not tight_layout(): it renders the whole figure once more to measure it,
     # 40 % of this figure's cost, the largest part of a requirement's in a report
     fig.subplots_adjust(**_MARGINS)
@@ -100,7 +111,7 @@ def sweep_figure(points, signal: str, requirement=None) -> str | None:
     ax.set_ylabel(f"{name} [{unit}]")
     ax.grid(True, lw=0.3)
     ax.legend(fontsize=6, ncol=2)
-    fig.tight_layout()
+    _layout(fig)
     return _png(fig)
 
 
@@ -140,8 +151,8 @@ def margin_figure(xs: list[float], margins: dict[str, list], units: dict[str, st
         title += f"; dashed: required minimum {minimum:g}"
     if found is not None:
         title += f"; green: largest pass {found:.4g}"
-    axes[0, 0].set_title(title, fontsize=8)
-    fig.tight_layout()
+    axes[0, 0].set_title(title, fontsize=8, y=1.0)
+    _layout(fig, left=0.12)
     return _png(fig)
 
 
@@ -174,6 +185,6 @@ def signals_figure(traces: dict, names: list[str], title: str) -> str | None:
         ax.set_ylabel(f"{name}\n[{unit or '1'}]", fontsize=7)
         ax.grid(True, lw=0.3)
     axes[-1, 0].set_xlabel("t [s]")
-    axes[0, 0].set_title(title, fontsize=8)
-    fig.tight_layout()
+    axes[0, 0].set_title(title, fontsize=8, y=1.0)
+    _layout(fig, left=0.12)
     return _png(fig)
