@@ -18,6 +18,25 @@ import warnings
 
 from .errors import InputError, ToolError
 
+#: variables that choose OpenBLAS' thread count, in the order OpenBLAS reads them
+BLAS_THREADS = ("OPENBLAS_NUM_THREADS", "GOTO_NUM_THREADS", "OMP_NUM_THREADS")
+
+
+def single_threaded_blas(environ=os.environ, modules=sys.modules) -> bool:
+    """Asks for one OpenBLAS thread when NumPy is not loaded yet and the user chose no
+    thread count (returns whether it did). The tool's matrices are a few rows (the plant's
+    linearisation, the LQG design) and its parallel work runs in processes; OpenBLAS' pool,
+    started with NumPy, only costs there: its threads took about 50 ms of CPU at every
+    start of ``verify simulate`` (a fifth of the command). Child processes (a campaign's
+    Dask workers) inherit the choice."""
+    if "numpy" in modules or any(v in environ for v in BLAS_THREADS):
+        return False
+    environ["OPENBLAS_NUM_THREADS"] = "1"
+    return True
+
+
+single_threaded_blas()
+
 #: subcommand name -> module in verifier.commands exposing add_arguments(parser) and run(args)
 SUBCOMMANDS = {
     "design": "Print the LTI model analysis and the LQR / Kalman / discrete LQG design.",

@@ -37,11 +37,12 @@ from typing import Any
 
 import numpy as np
 
+from . import units
 from .errors import InputError
 from .master.schemes import DEFAULT_SCHEME, SCHEMES as _SCHEMES, scheme_named
 from .names import did_you_mean
 from .timegrid import FILE_WORDING, check_positive, check_steps
-from .units import UnitParseError, parse_quantity, ureg
+from .units import UnitParseError, parse_quantity
 from .yamlfile import Node, load_yaml_text, read_text_file
 
 SCHEMES = tuple(_SCHEMES)
@@ -244,7 +245,7 @@ def override_value(value) -> tuple[Any, dict[str, int] | None]:
         except ValueError:
             pass
         try:
-            q = ureg.Quantity(text)
+            q = units.ureg.Quantity(text)   # pint's registry, built on first use
         except Exception:
             raise ValueError(f"not a quantity: '{value}' (write e.g. '0.02 N*m*s/rad')") \
                 from None

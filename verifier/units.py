@@ -5,6 +5,10 @@ One pint registry for the whole tool; everything inside the tool is SI floats. T
 to read an FMI unit name (``"m/s2"``, ``"N.m"``) is :func:`fmi_unit_to_pint`, the one way to
 convert a value or an array is :func:`convert`, the one way to turn an FMI ``BaseUnit``
 (SI exponents) into a dimension is :func:`base_unit_dimensions`.
+
+pint and its registry (``pint``, ``ureg`` of this module) are loaded on first use: a run reads
+its few plain quantities (``"30 s"``, ``"1 ms"``) and its FMUs' SI exponents from
+:mod:`verifier.unit_table`, checked against pint by the tests, and never needs them.
 """
 
 from __future__ import annotations
@@ -13,6 +17,8 @@ import math
 import re
 import sys
 from functools import lru_cache
+
+from . import unit_table
 
 
 def _import_pint():
@@ -34,27 +40,39 @@ def _import_pint():
     return pint
 
 
-pint = _import_pint()
-
-
-def _registry() -> pint.UnitRegistry:
+def _registry(pint):
     # pint's parsed definitions cached on disk (":auto:", the user cache folder): building
-    # the registry from its text definitions is most of the tool's start-up. The cache is
-    # an optimisation only: if it cannot be read or written (read-only home, a file another
+    # the registry from its text definitions is most of pint's start-up. The cache is an
+    # optimisation only: if it cannot be read or written (read-only home, a file another
     # process is writing), the registry is built from the definitions.
     try:
-        return pint.UnitRegistry(autoconvert_offset_to_baseunit=True, cache_folder=":auto:")
+        ureg = pint.UnitRegistry(autoconvert_offset_to_baseunit=True, cache_folder=":auto:")
     except Exception:
-        return pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
+        ureg = pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
+    # Sensor datasheets count in least significant bits; a count is dimensionless.
+    ureg.define("LSB = [] = lsb")
+    ureg.define("count = []")
+    # "kgf·m" and "g" appear in datasheets; "g" alone means gram in pint, so the
+    # standard acceleration of gravity is spelled "g0" (pint: "g_0").
+    ureg.define("g0 = 9.80665 m/s^2")
+    return ureg
 
 
-ureg = _registry()
-# Sensor datasheets count in least significant bits; a count is dimensionless.
-ureg.define("LSB = [] = lsb")
-ureg.define("count = []")
-# "kgf·m" and "g" appear in datasheets; "g" alone means gram in pint, so the
-# standard acceleration of gravity is spelled "g0" (pint: "g_0").
-ureg.define("g0 = 9.80665 m/s^2")
+def _lazy(name: str):
+    """``pint`` and ``ureg`` of this module, imported and built on first access."""
+    glb = globals()
+    if "pint" not in glb:
+        glb["pint"] = _import_pint()
+    if name == "ureg" and "ureg" not in glb:
+        glb["ureg"] = _registry(glb["pint"])
+    return glb[name]
+
+
+def __getattr__(name: str):
+    # PEP 562: ``units.ureg`` / ``from .units import ureg`` build the registry then
+    if name in ("pint", "ureg"):
+        return _lazy(name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 class UnitParseError(ValueError):
@@ -62,8 +80,8 @@ class UnitParseError(ValueError):
 
 
 @lru_cache(maxsize=None)
-def _unit(expr: str) -> pint.Unit:
-    return ureg.parse_units(expr)
+def _unit(expr: str):
+    return _lazy("ureg").parse_units(expr)
 
 
 #: (type, value, unit) -> SI float of the texts and numbers parsed so far. pint takes about
@@ -93,6 +111,11 @@ def parse_quantity(value, unit: str) -> float:
 
 
 def _parse_quantity(value, unit: str) -> float:
+    if isinstance(value, str):
+        si = unit_table.si_value(value, unit)
+        if si is not None and math.isfinite(si):
+            return si
+    pint, ureg = _lazy("pint"), _lazy("ureg")
     target = _unit(unit)
     if isinstance(value, bool):
         raise UnitParseError(f"expected a quantity in {unit}, got {value!r}")
@@ -140,7 +163,7 @@ def fmi_unit_to_pint(name: str | None) -> str:
         return _FMI_ALIASES[name]
     text = re.sub(r"(?<=[A-Za-z0-9)])\.(?=[A-Za-z(])", "*", name)
     text = re.sub(r"(?<=[A-Za-z])(-?\d+)", r"^\1", text)
-    ureg.parse_units(text)  # raise early if pint cannot read it
+    _unit(text)  # raise early if pint cannot read it
     return text
 
 
@@ -153,24 +176,15 @@ def convert(value, src: str | None, dst: str | None):
     a, b = fmi_unit_to_pint(src) or "dimensionless", fmi_unit_to_pint(dst) or "dimensionless"
     if a == b:
         return value
-    return ureg.Quantity(value, _unit(a)).to(_unit(b)).magnitude
-
-
-#: pint's dimension of each SI base unit of FMI 2.0's ``BaseUnit`` (rad is dimensionless in
-#: SI, as in pint)
-_BASE = (("kg", "kilogram"), ("m", "meter"), ("s", "second"), ("A", "ampere"),
-         ("K", "kelvin"), ("mol", "mole"), ("cd", "candela"))
+    return _lazy("ureg").Quantity(value, _unit(a)).to(_unit(b)).magnitude
 
 
 def base_unit_dimensions(exponents) -> dict[str, int]:
     """Pint dimensionality (``{"[length]": 1, "[time]": -1}``) of an FMI ``BaseUnit`` given
-    by its exponents of kg, m, s, A, K, mol, cd in that order."""
-    unit = ureg.dimensionless
-    for (_, name), e in zip(_BASE, exponents):
-        if e:
-            unit = unit * ureg.Unit(name) ** e
-    return {k: int(v) if float(v).is_integer() else float(v)
-            for k, v in dict(unit.dimensionality).items() if v}
+    by its exponents of kg, m, s, A, K, mol, cd in that order (from
+    :data:`verifier.unit_table.DIMENSION_NAMES`, pint's names, without building pint's
+    registry)."""
+    return unit_table.dimensions(exponents)
 
 
 def _dim(d) -> str:

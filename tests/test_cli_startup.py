@@ -1,0 +1,57 @@
+"""Start-up of the command line: a run imports only what it uses, and NumPy starts without
+OpenBLAS' thread pool unless the user chose a thread count."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+from verifier.master.run import default_ssp
+
+
+def _python(code: str, cwd, env) -> list:
+    cp = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                        cwd=cwd, env=env, timeout=300)
+    assert cp.returncode == 0, cp.stderr
+    return json.loads(cp.stdout.strip().splitlines()[-1])
+
+
+def _env(**extra) -> dict:
+    env = {k: v for k, v in os.environ.items()
+           if k not in ("OPENBLAS_NUM_THREADS", "GOTO_NUM_THREADS", "OMP_NUM_THREADS")}
+    return {**env, **extra}
+
+
+def test_a_run_imports_no_pint_design_or_plotting(tmp_path):
+    """``verify simulate --no-log`` imports only what a run uses."""
+    scen = tmp_path / "s.yaml"
+    scen.write_text("scenario:\n  duration: 0.2 s\n  step: 1 ms\n"
+                    "  setpoint: {kind: sine, amplitude: 0.5 m, period: 15 s}\n")
+    heavy = ["pint", "scipy", "control", "matplotlib", "dask", "verifier.design",
+             "verifier.requirements", "verifier.report"]
+    code = ("import sys, json\nfrom verifier.cli import main\n"
+            f"rc = main(['simulate', {str(scen)!r}, '--ssp', {str(default_ssp())!r}, "
+            "'--no-log'])\n"
+            f"print(json.dumps([rc, [m for m in {heavy!r} if m in sys.modules]]))\n")
+    rc, loaded = _python(code, tmp_path, _env())
+    assert rc == 0 and loaded == []
+
+
+def _threads_after_numpy() -> str:
+    # the threads of this process once NumPy (and so OpenBLAS) is loaded, counted by the kernel
+    return ("import os, json, verifier.cli, numpy\n"
+            "print(json.dumps([len(os.listdir('/proc/self/task')), "
+            "os.environ.get('OPENBLAS_NUM_THREADS')]))\n")
+
+
+def test_numpy_starts_without_a_blas_thread_pool(tmp_path):
+    assert _python(_threads_after_numpy(), tmp_path, _env()) == [1, "1"]
+
+
+def test_a_users_thread_count_is_kept(tmp_path):
+    threads, var = _python(_threads_after_numpy(), tmp_path, _env(OMP_NUM_THREADS="2"))
+    assert var is None and threads == 2
+    threads, var = _python(_threads_after_numpy(), tmp_path, _env(OPENBLAS_NUM_THREADS="2"))
+    assert var == "2" and threads == 2
