@@ -55,3 +55,36 @@ def test_a_users_thread_count_is_kept(tmp_path):
     assert var is None and threads == 2
     threads, var = _python(_threads_after_numpy(), tmp_path, _env(OPENBLAS_NUM_THREADS="2"))
     assert var == "2" and threads == 2
+
+
+def test_the_fast_exit_keeps_unflushed_files_atexit_work_and_the_status(tmp_path):
+    out, done = tmp_path / "left-open.txt", tmp_path / "atexit.txt"
+    code = (f"import atexit, sys\nfrom verifier.cli import exit_now\n"
+            f"f = open({str(out)!r}, 'w'); f.write('buffered, never closed')\n"
+            f"atexit.register(lambda: open({str(done)!r}, 'w').close())\n"
+            "print('to stdout', end=''); sys.stderr.write('to stderr')\n"
+            "exit_now(3)\nprint('not reached')\n")
+    cp = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                        timeout=60)
+    assert cp.returncode == 3
+    assert (cp.stdout, cp.stderr) == ("to stdout", "to stderr")
+    assert out.read_text() == "buffered, never closed" and done.exists()
+
+
+def test_the_fast_exit_waits_for_a_normal_exit_while_another_thread_runs(tmp_path):
+    code = ("import threading, time\nfrom verifier.cli import exit_now\n"
+            "t = threading.Thread(target=time.sleep, args=(0.2,)); t.start()\n"
+            "exit_now(3)\nprint('returned')\n")
+    cp = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                        timeout=60)
+    assert cp.returncode == 0 and cp.stdout == "returned\n"
+
+
+def test_the_program_exits_with_mains_status_and_message(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("scenario:\n  duration: 3 m\n")
+    cp = subprocess.run([sys.executable, "-m", "verifier.cli", "simulate", str(bad),
+                         "--no-log"], capture_output=True, text=True, cwd=tmp_path, timeout=120)
+    assert cp.returncode == 2
+    assert cp.stderr.startswith("error: ") and "duration" in cp.stderr and \
+        "wrong dimension" in cp.stderr and len(cp.stderr.splitlines()) == 1

@@ -169,5 +169,44 @@ def _print_warnings(caught) -> None:
               file=sys.stderr)
 
 
+def entry() -> None:
+    """The ``verify`` program (console script and ``python -m verifier.cli``): runs
+    :func:`main` on ``sys.argv`` and exits with its status, without Python's teardown when
+    nothing can be lost by skipping it (see :func:`exit_now`)."""
+    rc = main()
+    exit_now(rc)
+    sys.exit(rc)
+
+
+def exit_now(rc: int, *, threads=threading.active_count) -> None:
+    """Ends the process with status ``rc`` right away, skipping the interpreter's teardown,
+    which frees every module's objects one by one (NumPy's, fmpy's, the tool's): about 50 ms of
+    CPU after a ``verify simulate`` run of 0.4 s. Done only when this thread is the only one
+    (another could still be writing); first the ``atexit`` functions run (they flush logging,
+    run ``weakref.finalize`` clean-ups, stop multiprocessing helpers) and every Python file
+    object still open is flushed, then stdout and stderr: the same data reach their files as
+    with a normal exit. Returns (the caller exits normally) when another thread is alive."""
+    if threads() != 1:
+        return
+    import atexit
+    import gc
+    import io
+
+    atexit._run_exitfuncs()
+    for obj in gc.get_objects():
+        if isinstance(obj, io.IOBase) and obj not in (sys.stdout, sys.stderr):
+            try:
+                if not obj.closed:
+                    obj.flush()
+            except Exception:  # a broken file is flushed (and fails) by the normal exit too
+                return
+    try:
+        sys.stdout.flush()
+        sys.stderr.flush()
+    except Exception:  # e.g. a closed pipe: the normal exit reports it as Python would
+        return
+    os._exit(rc)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    entry()
