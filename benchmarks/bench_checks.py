@@ -22,6 +22,7 @@ from __future__ import annotations
 import argparse
 import compileall
 import resource
+import shutil
 import statistics
 import subprocess
 import sys
@@ -98,6 +99,7 @@ def files(rounds: int = 3) -> None:
     a, b = SIZES[0], SIZES[-1]
     print(f"marginal cost of a requirement ({a} -> {b}): "
           f"{(med[b] - med[a]) / (b - a) * 1e3:.2f} ms")
+    shutil.rmtree(work, ignore_errors=True)
 
 
 def main() -> None:
