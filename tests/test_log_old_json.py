@@ -9,20 +9,31 @@ not change since: the scenario's outputs everywhere, and every signal at t0. The
 now commits its sample 0 instead of taking it again at the first step (the reading at t1 no
 longer repeats the noise of t0), so from t1 on the noisy readings, and the closed loop they
 feed, are another draw of the same model.
+
+The controller's gains and estimator matrices come from the LQG design, whose Riccati solution
+differs across CPUs in its last ~1e-10 (LAPACK picks other kernels on another instruction
+set), so the run today takes the old log's design values as overrides: the comparison is then
+of the FMUs and the master, bit for bit on any machine, and the design values themselves are
+compared to 1e-8.
 """
 
 from __future__ import annotations
 
+import io
 import json
 import subprocess
 import sys
+import zipfile
 from pathlib import Path
 
 import numpy as np
+import pytest
 from mcap.reader import make_reader
 
 from verifier.log import read_log
 from verifier.master import simulate
+from verifier.system.closed_loop import default_ssp
+from verifier.system.variables import read_variables
 
 DATA = Path(__file__).parent / "data"
 OLD = DATA / "old_log_json.mcap"
@@ -51,8 +62,18 @@ def test_old_json_log_reads_as_its_messages():
 def test_old_and_new_logs_of_one_scenario_hold_the_same_values(tmp_path):
     old = read_log(OLD)
     new_path = tmp_path / "new.mcap"
-    simulate(DATA / "old_log_scenario.yaml", log=new_path, record=False)
-    new = read_log(new_path)
+    fmu = zipfile.ZipFile(default_ssp()).read("resources/Controller.fmu")
+    md = zipfile.ZipFile(io.BytesIO(fmu)).read("modelDescription.xml")
+    units = {n: v.unit for n, v in read_variables(md).items()}
+    designed = {k: f"{v} {units[k.split('.', 1)[1]] or ''}".strip()
+                for k, v in old.metadata["parameters"].items()
+                if k.startswith(("controller.K_", "controller.M_", "controller.L_"))}
+    assert len(designed) >= 16
+    fresh = read_log(_run(tmp_path / "fresh.mcap"))
+    for key in designed:
+        assert float(fresh.metadata["parameters"][key]) == pytest.approx(
+            float(old.metadata["parameters"][key]), rel=1e-8), key
+    new = read_log(_run(new_path, parameters=designed))
     assert set(new.signals) == set(old.signals)
     unchanged = {"scenario.x_ref", "scenario.push_force", "plant.push_force", "controller.x_ref"}
     for name, sig in old.signals.items():
@@ -63,6 +84,11 @@ def test_old_and_new_logs_of_one_scenario_hold_the_same_values(tmp_path):
         assert new[name].unit == sig.unit and new[name].description == sig.description
     assert new.metadata["parameters"] == old.metadata["parameters"]
     assert new.metadata["scenario"]["parsed"] == old.metadata["scenario"]["parsed"]
+
+
+def _run(path, **kw):
+    simulate(DATA / "old_log_scenario.yaml", log=path, record=False, **kw)
+    return path
 
 
 def test_verify_log_accepts_an_old_log(tmp_path):
