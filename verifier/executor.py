@@ -238,14 +238,16 @@ class Executor:
         client = self.client()
         size = batch_size or self.batch_size or default_batch_size(n, self.workers())
         from distributed import as_completed
-        futures = {}
-        for start in range(0, n, size):
-            idx = list(range(start, min(start + size, n)))
-            fut = client.submit(run_batch, fn, [items[i] for i in idx], pure=False)
-            futures[fut] = idx
+        batches = [list(range(start, min(start + size, n))) for start in range(0, n, size)]
+        # one graph update for all batches; results fetched on the client's own event loop
+        # (as_completed otherwise waits on the default client's loop, and a process with
+        # two clients, such as the benchmark's, then sees each result up to seconds late)
+        submitted = client.map(run_batch, [fn] * len(batches),
+                               [[items[i] for i in idx] for idx in batches], pure=False)
+        futures = dict(zip(submitted, batches))
         try:
-            for fut in as_completed(list(futures)):
-                for i, value in zip(futures[fut], fut.result()):
+            for fut, values in as_completed(submitted, loop=client.loop, with_results=True):
+                for i, value in zip(futures[fut], values):
                     take(i, value)
         except KeyboardInterrupt:
             out.complete = False
