@@ -174,6 +174,11 @@ class FMUInstance:
         folder = os.path.abspath(self.unzip_dir)
         self._crash_slots = [crash.register(self.name, p)
                              for p in dict.fromkeys((folder, os.path.realpath(folder)))]
+        self.bind_entry_points()
+
+    def bind_entry_points(self) -> None:
+        """The raw ctypes entry points the loops call (again after a profiled run, whose
+        timing wrappers replace them on the instance)."""
         dll = self.slave.dll
         # the raw entry points; fmpy has set their argtypes/restype
         self.f_doStep = dll.fmi2DoStep
@@ -188,9 +193,15 @@ class FMUInstance:
         dll.fmi2GetRealStatus.argtypes = [ctypes.c_void_p, ctypes.c_int,
                                           ctypes.POINTER(ctypes.c_double)]
         dll.fmi2GetRealStatus.restype = ctypes.c_int
+        dll.fmi2Reset.argtypes = [ctypes.c_void_p]
+        dll.fmi2Reset.restype = ctypes.c_int
 
     def instantiate(self) -> None:
-        """Instantiates the FMU with a logger that keeps its messages in ``messages``."""
+        """Instantiates the FMU with a logger that keeps its messages in ``messages``. An
+        instance kept by :mod:`verifier.master.pool` is instantiated already (and was reset
+        by :meth:`reset`): nothing to do."""
+        if self.component is not None:
+            return
         from fmpy.logging import addLoggerProxy
 
         env = _next_env[0]
@@ -215,6 +226,38 @@ class FMUInstance:
         self.component = comp
         self.slave.component = comp
         self.slave.callbacks = cb
+
+    def reset(self, restore=()) -> bool:
+        """Back to the state of a new instance for the next run: ``fmi2Reset`` (FMI 2.0
+        section 2.1.6: the instance as after ``fmi2Instantiate``, every variable at its start
+        value), then the start values of the variables in ``restore`` (those the last run
+        set) set again from the model description, so an FMU whose reset forgets a value
+        still starts the next run as a new instance would. Messages and the worst status are
+        cleared. False (and the instance must be freed) when a call does not return fmi2OK."""
+        if self.slave is None or self.component is None:
+            return False
+        if self.slave.dll.fmi2Reset(self.component) != FmiStatus.OK:
+            return False
+        self.bind_entry_points()
+        by_type: dict[str, list] = {"Real": [], "Integer": [], "Boolean": []}
+        for name in restore:
+            v = self.variables.get(name)
+            if v is None or v.start is None or v.type not in by_type \
+                    or not settable_before_initialization(v):
+                continue
+            by_type[v.type].append((v.valueReference, _start_value(v)))
+        for t, setf, ct in (("Real", self.f_setReal, ctypes.c_double),
+                            ("Integer", self.f_setInteger, ctypes.c_int),
+                            ("Boolean", self.f_setBoolean, ctypes.c_int)):
+            items = by_type[t]
+            if items:
+                vrs = (ctypes.c_uint * len(items))(*[vr for vr, _ in items])
+                vals = (ct * len(items))(*[x for _, x in items])
+                if setf(self.component, vrs, len(items), vals) != FmiStatus.OK:
+                    return False
+        self.messages.clear()
+        self.worst_status = FmiStatus.OK
+        return True
 
     def last_message(self) -> str:
         """``": text"`` of the FMU's latest messages of Discard or worse (the model's reason
@@ -276,6 +319,15 @@ class FMUInstance:
         _LOG_TARGETS.pop(getattr(self, "_env", 0), None)
         if self.unzip_dir and self._unzip_root is None:
             shutil.rmtree(Path(self.unzip_dir).parent, ignore_errors=True)
+
+
+def _start_value(v):
+    """The model description's start value of ``v`` as the C type takes it."""
+    if v.type == "Real":
+        return float(v.start)
+    if v.type == "Boolean":
+        return 1 if str(v.start).strip().lower() in ("true", "1") else 0
+    return int(v.start)
 
 
 class FMUStatusError(Exception):

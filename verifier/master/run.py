@@ -21,6 +21,7 @@ from ..system.closed_loop import stop_outputs as closed_loop_stop_outputs
 from ..system.ssp_read import read_ssp
 from ..tempdirs import run_dir
 from ..timegrid import time_grid
+from . import pool
 from .algorithm import _kernel_choice, _Run
 from .checks import check_capabilities, check_connections, collect_parameters
 from .fmu import FMUInstance
@@ -99,28 +100,37 @@ def simulate(scenario: Scenario | str | Path | None = None, *, ssp: str | Path |
     ssp_path = Path(ssp) if ssp is not None else default_ssp()
     tmp = run_dir(work_dir)
     insts: dict[str, FMUInstance] = {}
+    held: dict[str, Any] = {}    # the pool's lease (instance reuse) and the run
+    result = None
     try:
-        run = _prepare(scenario, scenario_given, ssp_path, tmp, insts, log=log, scheme=scheme,
-                       order=order, parameters=parameters, step=step, duration=duration,
-                       vehicle=vehicle, design=design, record=record, profile=profile,
-                       stop_on_fallen=stop_on_fallen, kernel=kernel, observers=observers,
-                       stop_when=stop_when)
+        run = held["run"] = _prepare(
+            scenario, scenario_given, ssp_path, tmp, insts, held, log=log, scheme=scheme,
+            order=order, parameters=parameters, step=step, duration=duration,
+            vehicle=vehicle, design=design, record=record, profile=profile,
+            stop_on_fallen=stop_on_fallen, kernel=kernel, observers=observers,
+            stop_when=stop_when)
         result = run.execute()
         result.wall_time = time.perf_counter() - t_wall
         return result
     finally:
-        for inst in insts.values():
-            inst.free()
+        if held.get("lease") is not None:
+            run = held.get("run")
+            pool.release(held["lease"], run.values if run is not None else None, result)
+        else:
+            for inst in insts.values():
+                inst.free()
         shutil.rmtree(tmp, ignore_errors=True)
 
 
-def _prepare(scenario, scenario_given, ssp_path, tmp, insts, *, log, scheme, order,
+def _prepare(scenario, scenario_given, ssp_path, tmp, insts, held, *, log, scheme, order,
              parameters, step, duration, vehicle, design, record, profile, stop_on_fallen,
              kernel, observers, stop_when) -> _Run:
     """Everything before the first FMU call of :func:`simulate`: read and check the system,
-    the values and the plan, load the FMUs (into ``insts``, freed by the caller) and attach
-    the observers."""
-    system = read_ssp(ssp_path, tmp / "ssp")
+    the values and the plan, load the FMUs (into ``insts``, freed by the caller, or taken
+    from :mod:`verifier.master.pool` under ``held["lease"]``, given back by the caller) and
+    attach the observers."""
+    lease = held["lease"] = pool.acquire(ssp_path, lambda folder: read_ssp(ssp_path, folder))
+    system = lease.system if lease is not None else read_ssp(ssp_path, tmp / "ssp")
     if not system.components:
         raise InputError("the system has no components", file=str(ssp_path))
     if duration is None and not scenario_given and system.stop_time is not None:
@@ -129,7 +139,9 @@ def _prepare(scenario, scenario_given, ssp_path, tmp, insts, *, log, scheme, ord
                       float(duration) if duration is not None else scenario.duration)
     chosen = scheme_named(scheme if scheme is not None else scenario.scheme)
 
-    insts.update(_instances(system, tmp / "fmu"))
+    insts.update(pool.instances(lease) if lease is not None
+                 else _instances(system, tmp / "fmu"))
+    check_capabilities(insts)
     connections = check_connections(system, insts)
     model_values = run_model_values(insts, _settings(scenario, parameters), vehicle, design)
     values = collect_parameters(system, insts, scenario, parameters, model_values,
@@ -140,7 +152,8 @@ def _prepare(scenario, scenario_given, ssp_path, tmp, insts, *, log, scheme, ord
     if record:
         _check_record_size(n, plans)
     for inst in insts.values():
-        inst.load()
+        if inst.slave is None:   # a kept instance is loaded already
+            inst.load()
     kernel = _ready_kernel(kernel)
     recorder = Recorder() if record else None
     attached = _observers(recorder, log, observers)
@@ -167,11 +180,9 @@ def _settings(scenario: Scenario, overrides) -> dict[str, Any]:
 
 
 def _instances(system, unzip_dir: Path) -> dict[str, FMUInstance]:
-    """The FMU of each component, its model description read and checked (not loaded)."""
-    insts = {name: FMUInstance(name, comp.fmu_path, where=comp.where, unzip_dir=unzip_dir)
-             for name, comp in system.components.items()}
-    check_capabilities(insts)
-    return insts
+    """The FMU of each component, its model description read (not loaded)."""
+    return {name: FMUInstance(name, comp.fmu_path, where=comp.where, unzip_dir=unzip_dir)
+            for name, comp in system.components.items()}
 
 
 def _ready_kernel(kernel: str | None) -> str:

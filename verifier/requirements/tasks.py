@@ -1,7 +1,8 @@
 """Runs as tasks for an executor: a :class:`RunTask` says everything one run needs (the
 file's text, the point's values, where its log goes, what to evaluate), a worker process
-loads and binds the file once and runs the task (:func:`run_task`), and errors raised there
-come back to the parent intact.
+loads and binds the file once and runs the task (:func:`run_task`, reusing the FMU instances
+of the process's previous runs, :mod:`verifier.master.pool`), and errors raised there come
+back to the parent intact.
 
 Only the task crosses the process boundary, and a run depends on its task alone, so the
 results are the same on any cluster and for any number of workers.
@@ -98,9 +99,11 @@ def _run(task: RunTask) -> RunOutcome:
             from dataclasses import replace
             parsed = replace(parsed, design=task.design)
         rf = _LOADED[key] = parsed.bind(catalog_for(parsed))
-    return run_point(rf, task.name, task.values, task.log, only=task.only,
-                     keep_plots=task.keep_plots, traces=task.traces, ssp=task.ssp,
-                     simulator=task.simulator)
+    from ..master.pool import reusing
+    with reusing():   # the FMU instances of the last run of this process, reset
+        return run_point(rf, task.name, task.values, task.log, only=task.only,
+                         keep_plots=task.keep_plots, traces=task.traces, ssp=task.ssp,
+                         simulator=task.simulator)
 
 
 def run_points(rf: RequirementFile, points: list[tuple[str, dict, str | None]], *,

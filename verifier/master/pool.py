@@ -1,0 +1,215 @@
+"""Loaded FMU instances kept between the runs of one process (campaign, sweep and search
+workers), reset instead of re-created.
+
+A run reads its SSP, unpacks every FMU, reads its model description, loads its library and
+instantiates it: about 55 ms of CPU, a third of a 30 s campaign sample. Inside
+:func:`reusing` (each run task, :func:`verifier.requirements.tasks.run_task`),
+:func:`verifier.master.simulate` takes the system and its instances from here instead:
+
+- keyed by the SSP's content hash (SHA-256 of the package, which holds the system structure
+  and every FMU), so another or a rebuilt system never meets an instance of the old one;
+  the parsed system is kept with it (each run gets its own copy of its warnings);
+- an instance comes back after its run only if nothing went wrong with it: the run
+  returned (an exception discards every instance of the run), no event names it as failing
+  or ending the simulation (``error``, ``discard``, ``fatal``, ``terminated``), no call
+  outside the loop returned more than fmi2Warning, and ``fmi2Reset`` and the start values
+  set again return fmi2OK (:meth:`verifier.master.fmu.FMUInstance.reset`). Anything else is
+  freed and the next run loads a new instance: an instance in an error state is never reset;
+- an FMU that declares ``canBeInstantiatedOnlyOncePerProcess`` is never kept;
+- at most :data:`MAX_SYSTEMS` systems are kept (the least recently used is freed); the
+  unpacked files live in a run folder of this process (``verifier.tempdirs``), removed when
+  the entry goes and at exit (a killed process's folder is removed by the next run).
+
+``VERIFIER_REUSE_FMUS=0`` turns reuse off (every run loads new instances, as outside
+:func:`reusing`); results are byte-identical either way (tests/test_fmu_reuse.py).
+"""
+
+from __future__ import annotations
+
+import atexit
+import contextlib
+import contextvars
+import os
+import shutil
+import threading
+from collections import OrderedDict
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+from ..tempdirs import run_dir
+from .fmu import FMUInstance, sha256
+from .status import FmiStatus
+
+#: environment variable: ``0`` turns instance reuse off
+REUSE_ENV = "VERIFIER_REUSE_FMUS"
+#: systems (SSP contents) whose instances are kept per process
+MAX_SYSTEMS = 4
+#: event kinds that name a component which failed or ended the simulation
+_FAILED_KINDS = frozenset({"error", "discard", "fatal", "terminated"})
+
+_REUSING = contextvars.ContextVar("verifier_reuse_fmus", default=False)
+_LOCK = threading.Lock()
+
+
+@dataclass
+class _Entry:
+    """One system: its parsed structure, its folder and its idle instances by component."""
+
+    folder: Path
+    system: object
+    idle: dict[str, list[FMUInstance]] = field(default_factory=dict)
+    made: int = 0          #: instances created (names their unpack folders)
+
+
+@dataclass
+class Lease:
+    """What one run took from the pool: give it back with :func:`release`."""
+
+    key: str
+    system: object
+    instances: dict[str, FMUInstance] = field(default_factory=dict)
+
+
+_ENTRIES: "OrderedDict[str, _Entry]" = OrderedDict()
+
+
+@contextlib.contextmanager
+def reusing():
+    """Runs of :func:`verifier.master.simulate` inside the block reuse kept instances
+    (unless ``VERIFIER_REUSE_FMUS=0``)."""
+    token = _REUSING.set(True)
+    try:
+        yield
+    finally:
+        _REUSING.reset(token)
+
+
+def enabled() -> bool:
+    """Whether a run started now reuses instances."""
+    return _REUSING.get() and os.environ.get(REUSE_ENV, "").strip() != "0"
+
+
+def acquire(ssp_path: Path, read) -> Lease | None:
+    """The lease of a run on the SSP at ``ssp_path``: the system (``read(folder)`` parses it
+    into ``folder`` the first time), or None when reuse is off or the SSP is a folder."""
+    if not enabled() or not ssp_path.is_file():
+        return None
+    key = sha256(ssp_path)
+    with _LOCK:
+        entry = _ENTRIES.get(key)
+        if entry is not None:
+            _ENTRIES.move_to_end(key)
+    if entry is None:
+        folder = run_dir()
+        try:
+            system = read(folder / "ssp")
+        except BaseException:
+            shutil.rmtree(folder, ignore_errors=True)
+            raise
+        entry = _Entry(folder, system)
+        with _LOCK:
+            _ENTRIES[key] = entry
+            evicted = [_ENTRIES.popitem(last=False)[1] for _ in
+                       range(max(0, len(_ENTRIES) - MAX_SYSTEMS))]
+        for old in evicted:
+            _drop(old)
+    system = entry.system
+    return Lease(key, replace(system, warnings=list(system.warnings)))
+
+
+def instances(lease: Lease) -> dict[str, FMUInstance]:
+    """Component -> instance for the lease's run: a kept one (loaded, reset) where there is
+    one, else a new one (model description read and checked, not loaded)."""
+    with _LOCK:
+        entry = _ENTRIES.get(lease.key)
+        for name in lease.system.components:
+            idle = entry.idle.get(name) if entry is not None else None
+            if idle:
+                lease.instances[name] = idle.pop()
+    for name, comp in lease.system.components.items():
+        if name not in lease.instances:
+            if entry is None:   # evicted since acquire (more systems than kept): back in
+                entry = _Entry(run_dir(), lease.system)
+                with _LOCK:
+                    _ENTRIES[lease.key] = entry
+            entry.made += 1
+            lease.instances[name] = FMUInstance(
+                name, comp.fmu_path, where=comp.where,
+                unzip_dir=entry.folder / f"fmu-{entry.made}")
+    # in the system's order, as new instances are (the log's metadata lists them so)
+    lease.instances = {name: lease.instances[name] for name in lease.system.components}
+    return dict(lease.instances)
+
+
+def release(lease: Lease | None, values: dict | None, result) -> None:
+    """Give back the lease's instances after the run: ``values`` (component -> {variable:
+    value}) what the run set, ``result`` its RunResult, or None when it raised. Each
+    instance is kept (reset) or freed by the rules in the module docstring."""
+    if lease is None:
+        return
+    failed = {ev.component for ev in (result.events if result is not None else ())
+              if str(ev.kind) in _FAILED_KINDS}
+    keep: dict[str, FMUInstance] = {}
+    for name, inst in lease.instances.items():
+        ok = (result is not None and name not in failed
+              and inst.worst_status <= FmiStatus.WARNING
+              and not inst.cs.canBeInstantiatedOnlyOncePerProcess
+              and inst.reset((values or {}).get(name, {}).keys()))
+        if ok:
+            keep[name] = inst
+        else:
+            _free(inst)
+    with _LOCK:
+        entry = _ENTRIES.get(lease.key)
+        if entry is not None:
+            for name, inst in keep.items():
+                entry.idle.setdefault(name, []).append(inst)
+            keep = {}
+    for inst in keep.values():   # the entry was evicted during the run
+        _free(inst)
+    lease.instances.clear()
+
+
+def clear() -> None:
+    """Free every kept instance and remove the folders (at exit, and for tests)."""
+    with _LOCK:
+        entries = list(_ENTRIES.values())
+        _ENTRIES.clear()
+    for entry in entries:
+        _drop(entry)
+
+
+def kept() -> dict[str, list[FMUInstance]]:
+    """Component -> idle instances over every kept system (tests)."""
+    out: dict[str, list[FMUInstance]] = {}
+    with _LOCK:
+        for entry in _ENTRIES.values():
+            for name, insts in entry.idle.items():
+                if insts:
+                    out.setdefault(name, []).extend(insts)
+    return out
+
+
+def _free(inst: FMUInstance) -> None:
+    inst.free()
+    if inst._unzip_root is not None:
+        shutil.rmtree(inst._unzip_root, ignore_errors=True)
+
+
+def _drop(entry: _Entry) -> None:
+    for insts in entry.idle.values():
+        for inst in insts:
+            inst.free()
+    entry.idle.clear()
+    shutil.rmtree(entry.folder, ignore_errors=True)
+
+
+@atexit.register
+def _at_exit() -> None:
+    # the libraries stay loaded (unloading at interpreter exit can run a library's
+    # destructors in a half-torn-down process); only the files go
+    with _LOCK:
+        entries = list(_ENTRIES.values())
+        _ENTRIES.clear()
+    for entry in entries:
+        shutil.rmtree(entry.folder, ignore_errors=True)
