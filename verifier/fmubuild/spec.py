@@ -149,6 +149,7 @@ class ModelSpec:
         if not _IDENT.match(self.model_identifier):
             raise ValueError(f"model identifier {self.model_identifier!r} is not a C identifier")
         seen: set[str] = set()
+        names = {w.name for w in self.variables}
         for v in self.variables:
             where = f"{self.model_identifier}.{v.name}"
             if not _IDENT.match(v.name) or v.name in _C_KEYWORDS:
@@ -189,7 +190,7 @@ class ModelSpec:
                 if v.start is not None and not v.accepts(v.start):
                     raise ValueError(f"{where}: start value {v.start!r} is outside its bounds")
             for dep in (v.depends or ()) + (v.initial_depends or ()):
-                if dep not in {w.name for w in self.variables}:
+                if dep not in names:
                     raise ValueError(f"{where}: unknown dependency {dep!r}")
             if v.causality == "output" and v.depends is None:
                 raise ValueError(f"{where}: outputs must declare their dependencies")
