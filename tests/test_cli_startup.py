@@ -88,3 +88,26 @@ def test_the_program_exits_with_mains_status_and_message(tmp_path):
     assert cp.returncode == 2
     assert cp.stderr.startswith("error: ") and "duration" in cp.stderr and \
         "wrong dimension" in cp.stderr and len(cp.stderr.splitlines()) == 1
+
+
+def test_a_logged_run_imports_no_metadata_parser_or_protobuf_library(tmp_path):
+    """``verify simulate --log``: the log's versions and schemas need neither
+    ``importlib.metadata`` (with ``email``) nor ``google.protobuf``; the log still reads."""
+    scen = tmp_path / "s.yaml"
+    scen.write_text("scenario:\n  duration: 0.2 s\n  step: 1 ms\n"
+                    "  setpoint: {kind: sine, amplitude: 0.5 m, period: 15 s}\n")
+    heavy = ["importlib.metadata", "email", "google.protobuf", "pint", "scipy"]
+    log = tmp_path / "run.mcap"
+    code = ("import sys, json\nfrom verifier.cli import main\n"
+            f"rc = main(['simulate', {str(scen)!r}, '--ssp', {str(default_ssp())!r}, "
+            f"'--log', {str(log)!r}])\n"
+            f"print(json.dumps([rc, [m for m in {heavy!r} if m in sys.modules]]))\n")
+    rc, loaded = _python(code, tmp_path, _env())
+    assert rc == 0 and loaded == []
+    from importlib import metadata
+
+    from verifier.log import read_log
+    got = read_log(log)
+    assert got.metadata["versions"]["numpy"] == metadata.version("numpy")
+    assert got.metadata["versions"]["pint"] == metadata.version("pint")
+    assert len(got["plant.theta"].values) == 201

@@ -29,6 +29,8 @@ _I64, _I32, _VARINT = 1, 5, 0
 PROTO_TYPES = {"Real": ("double", 1, _I64, "<f8"), "Integer": ("sfixed32", 15, _I32, "<i4"),
                "Boolean": ("bool", 8, _VARINT, "u1")}
 _TYPE_BY_NUMBER = {v[1]: k for k, v in PROTO_TYPES.items()}
+#: FieldDescriptorProto.LABEL_OPTIONAL
+_LABEL_OPTIONAL = 1
 _IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 
 
@@ -78,20 +80,30 @@ def payload_dtype(types: list[str]) -> tuple[np.dtype, bytes]:
     return dt, bytes(template)
 
 
+def _field(number: int, value: int | str | bytes) -> bytes:
+    """One protobuf field: a varint for an int, length-delimited for text and bytes."""
+    if isinstance(value, int):
+        return _varint(number << 3) + _varint(value)
+    data = value.encode() if isinstance(value, str) else value
+    return _varint(number << 3 | 2) + _varint(len(data)) + data
+
+
 def file_descriptor_set(package: str, message: str, fields: list[tuple[str, str]]) -> bytes:
     """Serialised ``FileDescriptorSet`` of message ``package.message`` with ``t`` (field 1)
-    and ``fields`` (protobuf name, FMI type) numbered from 2."""
-    from google.protobuf import descriptor_pb2
+    and ``fields`` (protobuf name, FMI type) numbered from 2.
 
-    fd = descriptor_pb2.FileDescriptorProto(name=f"{package}/{message}.proto", package=package,
-                                            syntax="proto3")
-    msg = fd.message_type.add(name=message)
+    Encoded here, field by field in number order as protobuf's deterministic serialisation
+    writes it (descriptor.proto: FileDescriptorProto name 1, package 2, message_type 4,
+    syntax 12; DescriptorProto name 1, field 2; FieldDescriptorProto name 1, number 3,
+    label 4, type 5): importing ``google.protobuf.descriptor_pb2`` to build it cost about
+    45 ms of CPU of every logged run. The tests compare it with descriptor_pb2's bytes."""
+    msg = _field(1, message)
     for number, (name, ty) in enumerate([("t", "Real"), *fields], start=1):
-        msg.field.add(name=name, number=number, type=PROTO_TYPES[ty][1],
-                      label=descriptor_pb2.FieldDescriptorProto.LABEL_OPTIONAL)
-    fds = descriptor_pb2.FileDescriptorSet()
-    fds.file.append(fd)
-    return fds.SerializeToString(deterministic=True)
+        msg += _field(2, _field(1, name) + _field(3, number) + _field(4, _LABEL_OPTIONAL)
+                      + _field(5, PROTO_TYPES[ty][1]))
+    fd = (_field(1, f"{package}/{message}.proto") + _field(2, package) + _field(4, msg)
+          + _field(12, "proto3"))
+    return _field(1, fd)
 
 
 def schema_fields(data: bytes, message: str) -> list[tuple[str, str, int]] | None:

@@ -390,7 +390,7 @@ def _scenario_dict(sc: Scenario) -> dict:
 
 
 def _versions() -> dict[str, str]:
-    from importlib.metadata import PackageNotFoundError, version
+    from ..versions import PackageNotFoundError, version   # not importlib.metadata: see there
 
     from .. import __version__
 
