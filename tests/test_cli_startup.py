@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import os
+import gzip
 import subprocess
 import sys
 
@@ -57,18 +58,38 @@ def test_a_users_thread_count_is_kept(tmp_path):
     assert var == "2" and threads == 2
 
 
-def test_the_fast_exit_keeps_unflushed_files_atexit_work_and_the_status(tmp_path):
-    out, done = tmp_path / "left-open.txt", tmp_path / "atexit.txt"
-    code = (f"import atexit, sys\nfrom verifier.cli import exit_now\n"
-            f"f = open({str(out)!r}, 'w'); f.write('buffered, never closed')\n"
+def _buffered_env() -> dict:
+    """The environment without PYTHONUNBUFFERED, which would hide lost buffers (it also makes
+    the C library's stdout unbuffered when it is not a terminal)."""
+    return {k: v for k, v in os.environ.items() if k != "PYTHONUNBUFFERED"}
+
+
+def test_the_fast_exit_keeps_atexit_work_c_stdio_and_the_status(tmp_path):
+    out, done = tmp_path / "stdout.txt", tmp_path / "atexit.txt"
+    code = (f"import atexit, ctypes, sys\nfrom verifier.cli import exit_now\n"
             f"atexit.register(lambda: open({str(done)!r}, 'w').close())\n"
-            "print('to stdout', end=''); sys.stderr.write('to stderr')\n"
+            "print('to stdout;', end=''); sys.stderr.write('to stderr')\n"
+            "sys.stdout.flush(); ctypes.CDLL(None).printf(b'printed by C')\n"
             "exit_now(3)\nprint('not reached')\n")
-    cp = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                        timeout=60)
+    with open(out, "w") as stdout:  # a file, not a pipe or terminal: C stdio fully buffers
+        cp = subprocess.run([sys.executable, "-c", code], stdout=stdout,
+                            stderr=subprocess.PIPE, text=True, timeout=60, env=_buffered_env())
     assert cp.returncode == 3
-    assert (cp.stdout, cp.stderr) == ("to stdout", "to stderr")
-    assert out.read_text() == "buffered, never closed" and done.exists()
+    assert out.read_text() == "to stdout;printed by C" and cp.stderr == "to stderr"
+    assert done.exists()
+
+
+def test_the_fast_exit_is_not_taken_while_a_file_is_open_for_writing(tmp_path):
+    """A gzip stream completes its file (trailer and CRC) only when closed: with one left open,
+    exit_now returns and the normal exit's finalizers close it."""
+    gz = tmp_path / "left-open.gz"
+    code = (f"import gzip\nfrom verifier.cli import exit_now\n"
+            f"f = gzip.open({str(gz)!r}, 'wt'); f.write('never closed')\n"
+            "exit_now(3)\nprint('returned', end='')\n")
+    cp = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                        timeout=60, env=_buffered_env())
+    assert cp.returncode == 0 and cp.stdout == "returned"
+    assert gzip.decompress(gz.read_bytes()) == b"never closed"
 
 
 def test_the_fast_exit_waits_for_a_normal_exit_while_another_thread_runs(tmp_path):

@@ -180,32 +180,52 @@ def entry() -> None:
 
 def exit_now(rc: int, *, threads=threading.active_count) -> None:
     """Ends the process with status ``rc`` right away, skipping the interpreter's teardown,
-    which frees every module's objects one by one (NumPy's, fmpy's, the tool's): about 50 ms of
-    CPU after a ``verify simulate`` run of 0.4 s. Done only when this thread is the only one
-    (another could still be writing); first the ``atexit`` functions run (they flush logging,
-    run ``weakref.finalize`` clean-ups, stop multiprocessing helpers) and every Python file
-    object still open is flushed, then stdout and stderr: the same data reach their files as
-    with a normal exit. Returns (the caller exits normally) when another thread is alive."""
+    which frees every module's objects one by one (NumPy's, fmpy's, the tool's): about 30-50 ms
+    of CPU after a ``verify simulate`` run of 0.4 s. Done only when nothing can be lost by it:
+    this thread is the only one (another could still be writing), and after the ``atexit``
+    functions ran (they flush logging, run ``weakref.finalize`` clean-ups such as temporary
+    folders, stop multiprocessing helpers) no Python file object other than stdout/stderr is
+    still open for writing (a gzip, zip or zstd stream completes its file only when closed,
+    which the normal exit's finalizers do). Then stdout and stderr are flushed, and the C
+    library's streams too (``fflush(NULL)``: text an FMU printed is still in its buffer).
+    Returns, and the caller exits normally, whenever one of these does not hold."""
     if threads() != 1:
         return
     import atexit
-    import gc
-    import io
 
     atexit._run_exitfuncs()
-    for obj in gc.get_objects():
-        if isinstance(obj, io.IOBase) and obj not in (sys.stdout, sys.stderr):
-            try:
-                if not obj.closed:
-                    obj.flush()
-            except Exception:  # a broken file is flushed (and fails) by the normal exit too
-                return
+    if _open_for_writing():
+        return
     try:
         sys.stdout.flush()
         sys.stderr.flush()
-    except Exception:  # e.g. a closed pipe: the normal exit reports it as Python would
-        return
+        import ctypes
+
+        ctypes.CDLL(None).fflush(None)
+    except Exception:  # a closed pipe, or no C library by that name: the normal exit reports
+        return         # or flushes it as Python would
     os._exit(rc)
+
+
+def _open_for_writing() -> bool:
+    """True when a file object other than stdout/stderr is open for writing (or cannot say)."""
+    import gc
+    import io
+
+    for obj in gc.get_objects():
+        if not isinstance(obj, io.IOBase) or isinstance(obj, (io.StringIO, io.BytesIO)):
+            continue  # memory streams reach no file
+        try:
+            if obj.closed or not obj.writable():
+                continue
+            fd = obj.fileno() if not isinstance(obj, io.TextIOWrapper) else obj.buffer.fileno()
+        except io.UnsupportedOperation:  # e.g. a GzipFile over a file object: a real file
+            return True
+        except Exception:  # a broken or detached stream: leave it to the normal exit
+            return True
+        if fd not in (0, 1, 2):  # the standard streams (and their buffers) are flushed below
+            return True
+    return False
 
 
 if __name__ == "__main__":

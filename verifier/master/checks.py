@@ -124,8 +124,7 @@ def _dims_of(inst: FMUInstance, system: SystemStructure, unit: str | None):
 
 @lru_cache(maxsize=256)
 def _dimensions(exponents: tuple) -> dict:
-    # pint builds the dimensionality anew each time (about 0.1 ms); a run asks for it
-    # about 500 times, with a handful of distinct exponent tuples
+    # a run asks for it about 500 times, with a handful of distinct exponent tuples
     return base_unit_dimensions(exponents)
 
 

@@ -47,11 +47,15 @@ def _field_lines(text: str) -> tuple[tuple[str, int], ...]:
     requirements); libyaml's composer (20x faster) when PyYAML has it: the text was parsed
     and checked already, only key lines are read here."""
     import yaml
-    loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
-    try:
-        root = yaml.compose(text, Loader=loader)
-    except yaml.YAMLError:
-        root = None
+    root = None
+    # libyaml first; should it refuse what the pure-Python parser (the file's own loader)
+    # accepted, the pure-Python composer reads it, so no field goes unchecked
+    for loader in dict.fromkeys((getattr(yaml, "CSafeLoader", yaml.SafeLoader), yaml.SafeLoader)):
+        try:
+            root = yaml.compose(text, Loader=loader)
+            break
+        except yaml.YAMLError:
+            continue
     block = _child(root, "scenario")
     out = []
     for key in _TARGETS:
