@@ -394,14 +394,16 @@ def main() -> int:
 
     samples: dict[str, list[float]] = {key: [] for _, key, _ in configs}
     status: dict[str, str] = {}
-    for _ in range(args.repeat):
-        for _, key, run in configs:
+    # every other round runs the configurations in reverse order, so neither side of a ratio
+    # always runs right after the other (caches warmed, load changing during a round)
+    for i in range(args.repeat):
+        for _, key, run in configs[::-1] if i % 2 else configs:
             cpu, st = run()
             samples[key].append(cpu)
             if st not in ("ok", "completed") or key not in status:
                 status[key] = st
-    for _ in range(args.req_repeat if req_configs else 0):   # their own alternating rounds
-        for _, key, run in req_configs:
+    for i in range(args.req_repeat if req_configs else 0):   # their own alternating rounds
+        for _, key, run in req_configs[::-1] if i % 2 else req_configs:
             cpu, st = run()
             samples.setdefault(key, []).append(cpu)
             if st != "ok" or key not in status:
