@@ -48,6 +48,10 @@ def test_every_operator_has_its_parts(name):
     assert op.description.strip().endswith("."), "a one-sentence description"
     assert type(op).evaluate is not CheckOperator.evaluate, "an evaluation"
     assert type(op).schema is not CheckOperator.schema, "a schema fragment"
+    # early stop: how the operator decides on the data of a run so far (an operator that
+    # cannot decide early returns None and its docstring says why)
+    assert type(op).decide is not CheckOperator.decide, "an early decision (decide)"
+    assert (type(op).decide.__doc__ or "").strip(), "decide says how it decides"
     if op.listed:
         assert op.array_api() and op.unit_api(), "functions in the Python APIs"
         assert name in op.array_api() and name in op.unit_api()

@@ -25,8 +25,9 @@ def test_fmi_status_matches_the_fmi2_header():
 def test_run_status_text_and_clean_ends():
     assert RunStatus("completed") is RunStatus.COMPLETED
     assert f"{RunStatus.FALLEN}" == "fallen" and RunStatus.ERROR == "error"
+    # decided: an evaluated-only run stopped early once every verdict was decided
     assert {s.value for s in RunStatus if s.clean} == {"ok", "completed", "fallen", "stopped",
-                                                       "terminated"}
+                                                       "terminated", "decided"}
     assert {s.value for s in RunStatus if s.tool_failure} == {"error", "fatal"}
     assert FmiStatus.DISCARD.run_status is RunStatus.DISCARD
     assert FmiStatus.FATAL.run_status is RunStatus.FATAL

@@ -51,6 +51,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="logs kept of sweep, search and campaign runs: none, failed, "
                         "worst (default: failed ones and the 5 of lowest margin per "
                         "requirement), all; the nominal run's log is always kept")
+    parser.add_argument("--early-stop", default="final", choices=("final", "verdicts", "off"),
+                        help="search and campaign runs that keep no log (--keep-logs none) stop "
+                        "once every verdict is decided: final (default: only when every "
+                        "margin is final too, so no reported number changes), verdicts (once "
+                        "every verdict is: a violated bound then reports the margin up to the "
+                        "stop), off")
 
 
 def _files(paths: list[str]) -> list[Path]:
@@ -130,6 +136,8 @@ def run(args) -> int:
         raise InputError("--log evaluates one requirement file; got "
                          f"{len(files)}", field="--log")
     loaded = [load_requirement_file(f) for f in files]   # all inputs checked before any run
+    for rf in loaded:
+        rf.early_stop = args.early_stop
     if args.design:
         from dataclasses import replace
 

@@ -38,6 +38,11 @@ def add_arguments(parser) -> None:
                         "reports/<file stem>-falsify)")
     parser.add_argument("--jobs", type=int, default=None, metavar="N",
                         help="parallel simulations (default: all cores)")
+    parser.add_argument("--early-stop", default="final", choices=("final", "verdicts", "off"),
+                        help="a simulation stops once every verdict is decided: final "
+                        "(default: only when every margin is final too, so no robustness "
+                        "changes), verdicts (a violated bound then reports the margin up to "
+                        "the stop, so the robustness values change), off")
     parser.add_argument("--scheduler", metavar="ADDRESS", default=None,
                         help="address of an existing Dask scheduler (default: "
                         "$DASK_SCHEDULER_ADDRESS, else an embedded cluster of --jobs workers)")
@@ -69,6 +74,7 @@ def run(args) -> int:
     if not path.is_file():
         raise InputError("no such file", file=str(path))
     rf = load_requirement_file(path)
+    rf.early_stop = args.early_stop
     if rf.falsify is None:
         raise InputError("the file has no 'falsify:' block (the inputs to vary, with their "
                          "bounds)", file=str(path), line=1, field="falsify")

@@ -3,7 +3,9 @@ initialization, and the stepping by the selected kernel, chunk by chunk, with th
 (:mod:`verifier.master.observers`) watching.
 
 The stop condition is a declared Boolean output (``stop_outputs``: ``component.variable`` ->
-(status, reason)): the run ends cleanly after the step where it becomes true.
+(status, reason)): the run ends cleanly after the step where it becomes true. An observer may
+also ask the run to stop (:meth:`_Run.request_stop`, the early stop of a run that is only
+evaluated): it ends cleanly at the end of the chunk it watched, with status ``decided``.
 """
 
 from __future__ import annotations
@@ -62,6 +64,7 @@ class _Run:
         self.events: list[Event] = []
         self.explicit: list[str] = []   #: parameters set by this run's scenario/overrides
         self.warnings_seen = 0
+        self.stop_reason: str | None = None   #: set by an observer: stop after this chunk
         self.fmu_time = 0.0
         self.by_name = {p.name: p for p in plans}
 
@@ -71,6 +74,12 @@ class _Run:
         self.events.append(ev)
         for obs in self.observers:
             obs.event(self, ev)
+
+    def request_stop(self, reason: str) -> None:
+        """An observer asks the run to end cleanly after the chunk it is watching (status
+        ``decided``; ``reason`` goes into its event)."""
+        if self.stop_reason is None:
+            self.stop_reason = reason
 
     def on_warning(self, component: str, function: str, t: float) -> None:
         self.warnings_seen += 1
@@ -252,6 +261,9 @@ class _Run:
                         break
                     self.deliver(k0, k_end - k0)
                     k0 = k_end
+                    if self.stop_reason is not None:   # an observer has what it needs
+                        status = RunStatus.DECIDED
+                        break
             # the last communication point: its start routes, then every component as it is
             t = self.t0 + k_reached * self.h
             for p in self.plans:
@@ -264,6 +276,9 @@ class _Run:
                 message = (f"{comp}.{var} became true at t = {t:.9g} s"
                            + (f": {reason}" if reason else ""))
                 self.event(t, kind, comp, message)
+            elif status == RunStatus.DECIDED:
+                message = f"stopped early at t = {t:.9g} s: {self.stop_reason}"
+                self.event(t, RunStatus.DECIDED, "", message)
             return self._finish(status, message, k_reached, failed, end)
         except BaseException as exc:
             end.update({"status": str(RunStatus.ERROR), "message": f"master stopped: {exc!r}"})

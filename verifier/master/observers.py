@@ -14,7 +14,9 @@ The master calls, in this order:
 
 An observer only reads: it must not change the buffers or the chunk arrays. A campaign that
 only evaluates requirements attaches its own observer (``simulate(..., observers=[...],
-record=False)``) and pays for nothing else.
+record=False)``) and pays for nothing else. The one thing an observer may ask of the run is
+to stop (``run.request_stop(reason)``): :class:`StopWhenDecided` does, for a run that is
+only evaluated, once a judge says every verdict is decided.
 """
 
 from __future__ import annotations
@@ -125,3 +127,49 @@ class LogObserver(Observer):
             self.writer.discard()
         else:
             self.writer.close(end)
+
+
+class StopWhenDecided(Observer):
+    """Keeps the signals ``names`` (``component.variable``) as they arrive and, after each
+    chunk, asks ``judge(signals, events, new)`` whether the run may stop: ``signals`` maps
+    each name to a :class:`verifier.log.data.Signal` of every point so far (time in s, the
+    variable's unit), ``events`` is the run's event list, ``new`` the index of the first
+    point that arrived with this chunk. When the judge says yes the run ends after this chunk
+    (``run.request_stop(reason)``, status ``decided``). Names the system lacks are left out
+    of ``signals``. Decisions fall on chunk boundaries (fixed by the run, not by the number
+    of workers), so a stopped run is the same on any machine."""
+
+    def __init__(self, names, judge, reason: str = "every verdict decided"):
+        self.names, self.judge, self.reason = list(names), judge, reason
+        self.columns: dict[str, tuple] = {}
+        self.data: dict[str, np.ndarray] = {}
+
+    def started(self, run) -> None:
+        """Finds each signal's chunk column and preallocates its ``run.n + 1`` points."""
+        from .plan import _NP
+        wanted = set(self.names)
+        for p in run.plans:
+            col = {t: 0 for t in TYPES}
+            for v, _ in p.fields():
+                name = f"{p.name}.{v.name}"
+                if name in wanted:
+                    self.columns[name] = (p, v.type, col[v.type], v)
+                    self.data[name] = np.zeros(run.n + 1, dtype=_NP[v.type])
+                col[v.type] += 1
+        self.t = run.t0 + np.arange(run.n + 1) * run.h
+        self.k = 0
+
+    def chunk(self, run, k0: int, rows: int) -> None:
+        """Copies the chunk's points of the watched signals and asks the judge."""
+        from ..log.data import Signal
+        for name, (p, typ, c, _) in self.columns.items():
+            self.data[name][k0:k0 + rows] = p.chunk[typ][:rows, c]
+        self.k = k0 + rows
+        if run.stop_reason is not None or not rows:
+            return
+        k = self.k
+        signals = {name: Signal(t=self.t[:k], values=self.data[name][:k], unit=v.unit or "",
+                                description=v.description or "", type=typ)
+                   for name, (_, typ, _, v) in self.columns.items()}
+        if self.judge(signals, run.events, k0):
+            run.request_stop(self.reason)

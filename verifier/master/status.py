@@ -21,7 +21,8 @@ class RunStatus(StrEnum):
 
     Clean ends (:attr:`clean`): ``completed`` (the whole duration), ``fallen`` / ``stopped``
     (a declared stop output became true), ``terminated`` (a component ended the simulation:
-    fmi2Discard with fmi2Terminated); ``ok`` for a recorded run that carries no status (a
+    fmi2Discard with fmi2Terminated), ``decided`` (an observer stopped a run that was only
+    evaluated once every verdict was decided: the early stop); ``ok`` for a recorded run that carries no status (a
     CSV log). Failures: ``discard``, ``error`` and ``fatal`` (the FMI status that stopped the
     run; ``error`` also for the master itself) and ``incomplete`` (a log without its end
     record: the writer was killed).
@@ -32,6 +33,7 @@ class RunStatus(StrEnum):
     FALLEN = "fallen"
     STOPPED = "stopped"
     TERMINATED = "terminated"
+    DECIDED = "decided"
     DISCARD = "discard"
     ERROR = "error"
     FATAL = "fatal"
@@ -50,7 +52,7 @@ class RunStatus(StrEnum):
 
 
 _CLEAN = frozenset({RunStatus.OK, RunStatus.COMPLETED, RunStatus.FALLEN, RunStatus.STOPPED,
-                    RunStatus.TERMINATED})
+                    RunStatus.TERMINATED, RunStatus.DECIDED})
 
 
 class FmiStatus(IntEnum):

@@ -9,7 +9,7 @@ from pathlib import Path
 
 from . import plots
 from .campaign import campaign_html
-from .results import CONTENT_LABEL
+from .results import CONTENT_LABEL, stopped_early_text
 
 _CSS = """
 body{font-family:system-ui,sans-serif;margin:2em;max-width:1100px;color:#222}
@@ -66,6 +66,8 @@ def file_html(res: dict, figures: dict | None = None) -> str:
         parts += _search(res)
     if res.get("campaign"):
         parts.append(campaign_html(res["campaign"]))
+    if stopped_early_text(res):
+        parts.append(f"<p>{_e(stopped_early_text(res))}</p>")
     if not res.get("complete", True):
         parts.append("<p class='fail'>Incomplete: the run was interrupted; this report holds "
                      "the runs that finished.</p>")

@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from .campaign import campaign_markdown
-from .results import CONTENT_LABEL
+from .results import CONTENT_LABEL, stopped_early_text
 
 
 def _margin(r: dict) -> str:
@@ -122,6 +122,8 @@ def file_markdown(res: dict, level: int = 2) -> str:
                          "interval); the bracket shown is around the first failure.")
     if res.get("campaign"):
         lines += campaign_markdown(res["campaign"], h)
+    if stopped_early_text(res):
+        lines += ["", _esc(stopped_early_text(res))]
     if not res.get("complete", True):
         lines += ["", "**Incomplete**: the run was interrupted; this report holds the runs that "
                   "finished."]

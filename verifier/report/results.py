@@ -100,6 +100,21 @@ def file_results(outcome, *, mode: str = "simulation", log: str | None = None,
     return classify(res, rf)
 
 
+def stopped_early_text(res: dict) -> str | None:
+    """The sentence the reports give when search or campaign runs of ``res`` (a file's
+    results) stopped early, once every verdict was decided (status ``decided``,
+    :mod:`verifier.requirements.early_stop`); None when none did."""
+    runs = [*((res.get("search") or {}).get("evaluations") or ()),
+            *(r for r in ((res.get("campaign") or {}).get("runs") or ()) if r)]
+    stopped = [r for r in runs if r.get("status") == "decided"]
+    if not stopped:
+        return None
+    ends = [r["end_time"] for r in stopped if r.get("end_time") is not None]
+    at = f" at t = {min(ends):.3f} s ... {max(ends):.3f} s" if ends else ""
+    return (f"{len(stopped)} of the {len(runs)} search and campaign runs stopped early{at}: "
+            "every verdict decided (status 'decided'; --early-stop).")
+
+
 def write_json(path: str | Path, data: dict) -> Path:
     """Write ``data`` to ``path`` as results.json is written (2-space indent, no NaN)."""
     path = Path(path)

@@ -90,7 +90,8 @@ class CampaignOutcome:
                 "worst": self.worst,
                 "runs": [None if o is None else
                          {"index": i, "name": o.name, "values": self.values[i],
-                          "passed": o.passed, "status": o.status, "log": o.log,
+                          "passed": o.passed, "status": o.status, "end_time": o.end_time,
+                          "log": o.log,
                           "log_sha256_without_wallclock": o.log_digest,
                           "margins": {r.id: _num(r.margin) for r in o.results},
                           "failed": [r.id for r in o.results if not r.passed]}

@@ -74,6 +74,7 @@ def run_search(rf: RequirementFile, runs_dir: Path, *, executor,
             # order in which rounds finish)
             runs_by_value[v] = out
             evaluations[v] = {"value": to_unit(v), "passed": out.passed, "status": out.status,
+                              "end_time": out.end_time,
                               "margins": {r.id: r.margin for r in out.results},
                               "failed": [r.id for r in out.results if not r.passed],
                               "log": out.log,

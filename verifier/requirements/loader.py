@@ -107,6 +107,9 @@ class RequirementFile:
     #: the ``falsify:`` block (:class:`verifier.search.falsify.FalsifySpec`) or None
     falsify: Any = None
     campaign: Any = None         #: :class:`verifier.requirements.campaign.Campaign` or None
+    #: early stop of runs that are only evaluated (:mod:`verifier.requirements.early_stop`;
+    #: ``verify --early-stop``), not a key of the file
+    early_stop: str = "final"
 
     @property
     def stem(self) -> str:

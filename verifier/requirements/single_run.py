@@ -132,11 +132,14 @@ _DESIGNS: dict = {}
 
 
 def simulate_scenario(rf: RequirementFile, scenario, log_path: str | None,
-                      ssp: str | None = None, varied: dict[str, Any] | None = None):
+                      ssp: str | None = None, varied: dict[str, Any] | None = None,
+                      observers=None):
     """Call the master with the file's system, vehicle and design overrides (and a campaign
-    sample's ``varied`` vehicle and design values)."""
+    sample's ``varied`` vehicle and design values); ``observers`` watch the run."""
     master = _master()
     kwargs: dict[str, Any] = {"log": log_path}
+    if observers:
+        kwargs["observers"] = observers
     params = inspect.signature(master.simulate).parameters
     if ssp is not None or rf.system is not None:
         kwargs["ssp"] = ssp or system_ssp(rf.system)
@@ -158,17 +161,19 @@ def simulate_scenario(rf: RequirementFile, scenario, log_path: str | None,
 
 
 def evaluate_signals(rf: RequirementFile, scenario, signals: dict, events, status: str,
-                     only: list[str] | None = None, keep_plots: bool = True
-                     ) -> list[RequirementResult]:
+                     only: list[str] | None = None, keep_plots: bool = True,
+                     decisions: dict[str, str] | None = None) -> list[RequirementResult]:
     """The results of the file's requirements (or of the ids in ``only``) on one run's
     ``signals`` and ``events`` (:class:`verifier.log.Event`); ``keep_plots`` False drops
-    the plot arrays (bulk runs)."""
+    the plot arrays (bulk runs); ``decisions``: requirement id -> the early decision of a
+    run that stopped early (:mod:`.early_stop`)."""
     results = []
     for req in rf.requirements:
         if only is not None and req.id not in only:
             continue
         res = evaluate_requirement(req, signals, events, start=scenario.start, stop=scenario.stop,
-                                   step=scenario.step, status=status)
+                                   step=scenario.step, status=status,
+                                   decided=(decisions or {}).get(req.id))
         if not keep_plots:
             res.plot = {}
         results.append(res)
@@ -177,17 +182,27 @@ def evaluate_signals(rf: RequirementFile, scenario, signals: dict, events, statu
 
 def run_point(rf: RequirementFile, name: str, values: dict, log_path: str | None, *,
               only=None, keep_plots=True, traces: tuple[str, ...] = (),
-              ssp: str | None = None, simulator: Callable | None = None) -> RunOutcome:
+              ssp: str | None = None, simulator: Callable | None = None,
+              early_stop: str = "off") -> RunOutcome:
     """Simulate the file's scenario with ``values`` replaced and evaluate it.
 
     ``simulator(rf, scenario, log_path, ssp, varied=...)`` returns the
     :class:`verifier.master.RunResult` of a run (default :func:`simulate_scenario`; a test
-    gives a stand-in for the closed loop)."""
+    gives a stand-in for the closed loop). ``early_stop`` (:mod:`.early_stop`'s modes)
+    applies to a run that is only evaluated: no log, no traces, no plots, the master."""
     simulate = simulator or simulate_scenario
     started = time.perf_counter()
     models = {k: v for k, v in values.items() if k.startswith(("vehicle.", "design."))}
     fields = {k: v for k, v in values.items() if k not in models}
     scenario = rf.scenario_with(fields) if fields else rf.scenario
+    judge = None
+    if log_path is None and not traces and not keep_plots and simulator is None:
+        from .early_stop import judge_for
+        judge = judge_for(rf, scenario, only, early_stop)
+    if judge is not None:   # only evaluated: may stop once every verdict is decided
+        from ..master.observers import StopWhenDecided
+        watch = [StopWhenDecided(judge.signals, judge)]
+        simulate = lambda *a, **kw: simulate_scenario(*a, observers=watch, **kw)  # noqa: E731
     if log_path:
         Path(log_path).parent.mkdir(parents=True, exist_ok=True)
     if models:
@@ -196,7 +211,9 @@ def run_point(rf: RequirementFile, name: str, values: dict, log_path: str | None
         run = simulate(rf, scenario, log_path, ssp)
     status = RunStatus(run.status)
     events = list(run.events)
-    results = evaluate_signals(rf, scenario, run.signals, events, status, only, keep_plots)
+    decided = judge.decisions if judge is not None and status == RunStatus.DECIDED else None
+    results = evaluate_signals(rf, scenario, run.signals, events, status, only, keep_plots,
+                               decided)
     end = max((float(s.t[-1]) for s in run.signals.values() if len(s.t)), default=None)
     out = RunOutcome(name=name, values=values, status=status, results=results,
                      log=log_path, end_time=end, events=events)

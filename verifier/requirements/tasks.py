@@ -29,7 +29,9 @@ class RunTask:
     ``vehicle.<section>.<key>``, ``design.<key>``; see
     :func:`verifier.requirements.single_run.run_point`); ``log`` an MCAP path or None;
     ``only`` the requirement ids to evaluate (None: all); ``keep_plots`` and ``traces`` what
-    the reports need (False, () for bulk runs); ``ssp`` the system
+    the reports need (False, () for bulk runs); ``early_stop`` the mode of
+    :mod:`.early_stop` (a run that is only evaluated may stop once its verdicts are
+    decided; default the file's ``early_stop``); ``ssp`` the system
     (:func:`~verifier.requirements.single_run.resolve_system`); ``design`` the file's design
     (``rf.design``, or the one of ``verify --design``); ``simulator`` a stand-in for the
     closed loop (tests; None: the master)."""
@@ -45,11 +47,13 @@ class RunTask:
     ssp: str | None = None
     design: Any = None
     simulator: Callable | None = None
+    early_stop: str = "final"
 
     @classmethod
     def of(cls, rf: RequirementFile, name: str, values: dict[str, Any], **options) -> "RunTask":
         """The task of a run of the bound file ``rf`` (its path, text and design)."""
         options.setdefault("design", rf.design)
+        options.setdefault("early_stop", rf.early_stop)
         options.setdefault("file", rf.path)
         return cls(text=rf.text, name=name, values=values, **options)
 
@@ -103,7 +107,7 @@ def _run(task: RunTask) -> RunOutcome:
     with reusing():   # the FMU instances of the last run of this process, reset
         return run_point(rf, task.name, task.values, task.log, only=task.only,
                          keep_plots=task.keep_plots, traces=task.traces, ssp=task.ssp,
-                         simulator=task.simulator)
+                         simulator=task.simulator, early_stop=task.early_stop)
 
 
 def run_points(rf: RequirementFile, points: list[tuple[str, dict, str | None]], *,

@@ -3,16 +3,20 @@
 The region is ``above <= v <= below`` (v = |y| with ``abs: true``) or ``|y - target| <=
 band``. Margin = the smallest signed distance of a sample to the region's edge, in the
 unit of y (``below: 110 rpm`` with a peak of 100 rpm: 10 rpm).
+
+Early stop (:meth:`BoundOperator.decide`): a sample outside the region decides the failure,
+whose margin, a minimum over time, can only decrease as the run goes on (UPPER); it is final
+once a non-finite sample made it -inf, or once the window has ended.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from .base import (BOUND_ANY_OF, CheckOperator, CheckResult, as_arrays, bound_of,
-                   bound_properties, bound_robustness, bound_text, bounds_in_unit, constant,
-                   empty, on_partial_data, seconds, signal_arrays, signal_text, uncovered,
-                   unit_result, window_slice)
+from .base import (BOUND_ANY_OF, FINAL, UPPER, CheckOperator, CheckResult, as_arrays,
+                   bound_of, bound_properties, bound_robustness, bound_text, bounds_in_unit,
+                   constant, empty, new_in_window, on_partial_data, seconds, signal_arrays,
+                   signal_text, uncovered, unit_result, window_closed, window_slice)
 
 
 def always(t, y, *, below=None, above=None, target=None, band=None, absolute=False,
@@ -58,6 +62,25 @@ class BoundOperator(CheckOperator):
 
     def evaluate(self, req, t, y, signal, signals, events, window) -> CheckResult:
         return self.check(t, y, absolute=req.params["abs"], **bound_of(req.params), **window)
+
+    def region(self, params: dict) -> dict:
+        """The allowed region as :func:`always`'s bound keys (below, above, target, band)."""
+        return bound_of(params)
+
+    def decide(self, req, t, y, signals, events, window, new):
+        """FINAL once the window has ended or a non-finite sample is in it (margin -inf,
+        reported as none; worst time its first such sample); UPPER once a sample of it is
+        outside the region; else pending."""
+        if window_closed(t, window):
+            return FINAL
+        w = new_in_window(t, window, new)
+        if w.stop <= w.start:
+            return None
+        rho = bound_robustness(y[w], absolute=req.params["abs"], **self.region(req.params))[0]
+        worst = float(rho.min())
+        if worst == -np.inf:
+            return FINAL
+        return UPPER if worst < 0 else None
 
     def message(self, req, res) -> str:
         at = "" if res.worst_time is None else f" at t = {res.worst_time:.3f} s"

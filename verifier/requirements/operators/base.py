@@ -21,6 +21,14 @@ from .extrema import range_extrema  # noqa: F401  (re-exported for the operators
 #: tolerance on window edges: sample times are t0 + k*h in floating point
 EDGE = 1e-9
 
+#: what :meth:`CheckOperator.decide` says of a requirement on the data of a run so far
+#: (None: pending, the run must go on). FINAL: the verdict, the margin and the worst time
+#: are those of the full run, however it goes on. UPPER: the verdict is the full run's and
+#: the full run's margin is at most the one of the data so far (a violated minimum over
+#: time, which can only decrease). LOWER: the verdict is the full run's and its margin is
+#: at least the one so far (a satisfied maximum over entry times, which can only increase).
+FINAL, UPPER, LOWER = "final", "upper", "lower"
+
 
 @dataclass
 class CheckResult:
@@ -111,6 +119,19 @@ class CheckOperator:
         """The finding of ``res`` (which has a margin) stated in the requirement's unit."""
         return res.message
 
+    def decide(self, req, t: np.ndarray, y: np.ndarray, signals: dict, events,
+               window: dict, new: int) -> str | None:
+        """Early stop: is the outcome of the requirement already decided by the data of a
+        run so far? ``t`` [s] and ``y`` (in ``req.signal_unit``) hold every point up to
+        now, of which those from index ``new`` arrived since the last call (the points
+        before were seen then); ``signals``, ``events`` and ``window`` as for
+        :meth:`evaluate`. Returns :data:`FINAL`, :data:`UPPER`, :data:`LOWER` or None
+        (pending). A decision must hold whatever the rest of the run brings; the caller
+        keeps a decision once taken (asking again only for FINAL), so an operator may look
+        at the new points alone for what it has not decided yet. An operator that cannot
+        decide early returns None and says why. Every operator overrides it."""
+        raise NotImplementedError
+
     def scale_keys(self, raw: dict) -> list[str] | None:
         """Keys of the body whose values scale the margin (robustness), None: no scale."""
         if "band" in raw:
@@ -170,6 +191,18 @@ def window_slice(t: np.ndarray, start: float | None, stop: float | None) -> slic
     i0 = 0 if start is None else int(np.searchsorted(t, start - EDGE, side="left"))
     i1 = len(t) if stop is None else int(np.searchsorted(t, stop + EDGE, side="right"))
     return slice(i0, max(i0, i1))
+
+
+def window_closed(t: np.ndarray, window: dict) -> bool:
+    """A sample lies after the end of ``window`` ({start, stop} [s]): every sample of the
+    window is known (the next sample time is more than EDGE past the end)."""
+    return bool(len(t)) and float(t[-1]) > window["stop"] + EDGE
+
+
+def new_in_window(t: np.ndarray, window: dict, new: int) -> slice:
+    """The samples from index ``new`` that lie in ``window``, as a slice of ``t``."""
+    w = window_slice(t, window["start"], window["stop"])
+    return slice(max(w.start, new), max(w.stop, new))
 
 
 def window_mask(t: np.ndarray, start: float | None, stop: float | None) -> np.ndarray:

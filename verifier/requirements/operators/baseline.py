@@ -70,6 +70,13 @@ class Baseline(CheckOperator):
         return CheckResult(c.passed, c.margin, c.worst_time, c.message, plot,
                            {"max_distance": c.max_difference})
 
+    def decide(self, req, t, y, signals, events, window, new):
+        """Never decided early (pending): the comparison (:func:`verifier.compare.compare_signal`)
+        aligns the signals within the time tolerance over the whole window and is not
+        incremental; and it only applies to the nominal run, which keeps its log and runs to
+        its end."""
+        return None
+
     def message(self, req, res) -> str:
         at = "" if res.worst_time is None else f" at t = {res.worst_time:.3f} s"
         dist = req.margin_in_unit(res.details["max_distance"])

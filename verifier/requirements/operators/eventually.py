@@ -1,6 +1,7 @@
 """``eventually``: within a time the signal enters a region (and stays a hold time, 0 s by
 default): robust semantics of F_[0,within] (v in region), the settling operator with a
-default hold of zero."""
+default hold of zero. It decides early as ``settles`` with a finite hold does
+(:meth:`~.settles.Settles.decide`)."""
 
 from __future__ import annotations
 

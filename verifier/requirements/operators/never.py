@@ -1,7 +1,8 @@
 """``never``: the signal never enters a forbidden region ``v > above`` (or ``v < below``).
 
 The same as ``always`` with the complementary bound; a sample exactly on the threshold is
-allowed. Margin = the distance of the closest sample to the region.
+allowed. Margin = the distance of the closest sample to the region. It decides early as
+``always`` does (:meth:`Never.region` is the complementary bound ``decide`` uses).
 """
 
 from __future__ import annotations
@@ -48,6 +49,12 @@ class Never(BoundOperator):
                 "oneOf": [{"required": ["above"]}, {"required": ["below"]}],
                 "properties": {"signal": SIGNAL, "abs": {"type": "boolean"}, "above": VALUE,
                                "below": VALUE, **WINDOW}}
+
+    def region(self, params: dict) -> dict:
+        """The allowed region: ``above: x`` forbids v > x, i.e. allows v <= x (``below``)."""
+        if "above" in params:
+            return {"below": params["above"]}
+        return {"above": params["below"]}
 
     def array_api(self):
         return {"never": never}

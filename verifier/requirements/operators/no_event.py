@@ -1,19 +1,26 @@
 """``no_event``: a Boolean signal (``plant.fallen``) never becomes true in the window and
 no event of its name was recorded. A Boolean has no margin; the worst time is the first
-occurrence."""
+occurrence.
+
+Early stop: an occurrence in the window decides the failure for good (no margin, and later
+occurrences come later), the end of the window the pass."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from .base import (EDGE, SIGNAL, WINDOW, CheckOperator, CheckResult, empty, seconds,
-                   signal_arrays, unit_result, window_mask)
+from .base import (EDGE, FINAL, SIGNAL, WINDOW, CheckOperator, CheckResult, empty,
+                   new_in_window, seconds, signal_arrays, unit_result, window_closed,
+                   window_mask)
 
 
 def no_event(t, flag, *, events=(), name: str = "fallen", start=None, stop=None) -> CheckResult:
     """A Boolean signal is never true in the window and no event called ``name`` is in
     ``events`` (:class:`verifier.log.Event` records, ``run.events``). No margin (a Boolean
-    has none); the worst time is the first occurrence."""
+    has none); the worst time is the first occurrence.
+
+Early stop: an occurrence in the window decides the failure for good (no margin, and later
+occurrences come later), the end of the window the pass."""
     t = np.asarray(t, dtype=float)
     flag = np.asarray(flag)
     mask = window_mask(t, start, stop)
@@ -65,6 +72,21 @@ class NoEvent(CheckOperator):
     def evaluate(self, req, t, y, signal, signals, events, window) -> CheckResult:
         name = req.signal.rpartition(".")[2]
         return no_event(t, np.asarray(signal.values), events=events, name=name, **window)
+
+    def decide(self, req, t, y, signals, events, window, new):
+        """FINAL once the flag was true in the window or an event of its name was recorded
+        there (the first occurrence cannot move: later ones come later), or once the window
+        has ended; else pending."""
+        if window_closed(t, window):
+            return FINAL
+        name = req.signal.rpartition(".")[2]
+        w = new_in_window(t, window, new)
+        if np.any(np.asarray(y[w]) != 0):
+            return FINAL
+        lo, hi = window["start"] - EDGE, window["stop"] + EDGE
+        if any(e.kind == name and e.time is not None and lo <= e.time <= hi for e in events):
+            return FINAL
+        return None
 
     def scale_keys(self, raw):
         return None

@@ -3,6 +3,14 @@
 
 Robust semantics of the STL formula F_[0,within] G_[0,hold] (v in region). ``eventually``
 is the same operator with a hold of 0 s by default.
+
+Early stop (:meth:`Settles.decide`, ``eventually`` inherits it). With a hold to the end of
+the window, a sample outside the region after the last entry candidate (``start + within``)
+decides the failure: every candidate's interval holds it, and each candidate's minimum can
+only decrease (UPPER). With a finite hold, every candidate's interval is known once the
+data pass ``start + within + hold`` (FINAL); before that, a candidate whose whole interval
+is known and inside decides the pass, whose margin (a maximum over candidates) can only
+increase (LOWER). The end of the window decides everything.
 """
 
 from __future__ import annotations
@@ -10,9 +18,10 @@ from __future__ import annotations
 import numpy as np
 
 from .always import BoundOperator
-from .base import (BOUND_ANY_OF, EDGE, QUANTITY, CheckResult, as_arrays, bound_properties,
-                   bound_robustness, bound_text, bounds_in_unit, constant, empty, seconds,
-                   signal_arrays, signal_text, unit_result, window_slice)
+from .base import (BOUND_ANY_OF, EDGE, FINAL, LOWER, QUANTITY, UPPER, CheckResult, as_arrays,
+                   bound_of, bound_properties, bound_robustness, bound_text, bounds_in_unit,
+                   constant, empty, seconds, signal_arrays, signal_text, unit_result,
+                   window_closed, window_slice)
 from .extrema import CHUNK, BlockTable
 
 
@@ -152,6 +161,30 @@ class Settles(BoundOperator):
         bound = {k: p[k] for k in ("below", "above", "target", "band") if k in p}
         return self.check(t, y, within=p["within"], hold=p.get("hold", self.default_hold),
                           absolute=p["abs"], **bound, **window)
+
+    def decide(self, req, t, y, signals, events, window, new):
+        """FINAL, UPPER or LOWER as the module docstring says; else pending."""
+        if window_closed(t, window):
+            return FINAL
+        p = req.params
+        hold = p.get("hold", self.default_hold)
+        w = window_slice(t, window["start"], window["stop"])
+        tw = t[w]
+        deadline = window["start"] + p["within"]
+        c = int(np.searchsorted(tw, deadline + EDGE, side="right"))
+        if hold is None:
+            if c == 0 or c >= len(tw):   # a later sample may still be an entry candidate
+                return None
+            # from the last candidate on; the samples after it seen by an earlier call were
+            # checked then (had one been outside, the failure would be decided already)
+            first = c - 1 if c - 1 >= new - w.start - 1 else new - w.start
+            rho = bound_robustness(y[w][first:], absolute=p["abs"], **bound_of(p))[0]
+            return UPPER if len(rho) and rho.min() < 0 else None
+        if len(tw) and tw[-1] > deadline + hold + EDGE:
+            return FINAL
+        res = self.check(t, y, within=p["within"], hold=hold, absolute=p["abs"],
+                         **bound_of(p), **window)
+        return LOWER if res.passed else None
 
     def message(self, req, res) -> str:
         at = "" if res.worst_time is None else f" at t = {res.worst_time:.3f} s"

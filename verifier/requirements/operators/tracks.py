@@ -4,16 +4,23 @@ The paper's section II requirement "follow the setpoint within +/-10 cm with a t
 tolerance of 1 s": for every t in the window there is a tau in [0, lag] with
 |y(t) - r(t - tau)| <= tol. Margin = tol - max_t min_tau |y(t) - r(t - tau)|. The reference
 ``r`` is the linear interpolation of its samples (what a sampled log holds).
+
+Early stop: a sample farther than the tolerance from the lagged reference decides the
+failure, whose margin (tolerance - a maximum over time) can only decrease (UPPER); the end of
+the window decides everything. The distance at t needs the reference on [t - lag, t] only,
+so the data so far give it exactly.
 """
 
 from __future__ import annotations
 
+from types import SimpleNamespace
+
 import numpy as np
 
 from ...units import convert
-from .base import (EDGE, QUANTITY, SIGNAL, VALUE, WINDOW, CheckOperator, CheckResult,
-                   Unavailable, as_arrays, empty, in_unit, seconds, unit_result,
-                   window_slice)
+from .base import (EDGE, FINAL, QUANTITY, SIGNAL, UPPER, VALUE, WINDOW, CheckOperator,
+                   CheckResult, Unavailable, as_arrays, empty, in_unit, new_in_window, seconds,
+                   unit_result, window_closed, window_slice)
 from .extrema import CHUNK, BlockTable
 
 
@@ -145,6 +152,24 @@ class Tracks(CheckOperator):
         p = req.params
         return tracks(t, y, np.asarray(ref.t, float), r, tolerance=p["tolerance"],
                       lag=p["lag"], **window)
+
+    def decide(self, req, t, y, signals, events, window, new):
+        """FINAL once the window has ended; UPPER once a new sample of it is farther than
+        the tolerance from the lagged reference (or not finite); else pending."""
+        from ..evaluate import values_in
+        if window_closed(t, window):
+            return FINAL
+        ref = signals.get(req.reference)
+        w = new_in_window(t, window, new)
+        if ref is None or w.stop <= w.start:
+            return None
+        lag, t_ref = req.params["lag"], np.asarray(ref.t, float)
+        # the distances need the reference from the last sample at or before t - lag on
+        j = max(int(np.searchsorted(t_ref, t[w.start] - lag, side="right")) - 1, 0)
+        r = values_in(SimpleNamespace(values=np.asarray(ref.values)[j:], unit=ref.unit),
+                      req.signal_unit)
+        d = tracking_distance(t[w], y[w], t_ref[j:], r, lag)[0]
+        return None if np.all(d <= req.params["tolerance"]) else UPPER
 
     def message(self, req, res) -> str:
         at = "" if res.worst_time is None else f" at t = {res.worst_time:.3f} s"
