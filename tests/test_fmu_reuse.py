@@ -126,3 +126,54 @@ def test_a_failed_instance_is_freed_and_the_others_reset(tmp_path):
         for name, sig in new.signals.items():
             assert np.array_equal(run.signals[name].values, sig.values), name
     pool.clear()
+
+
+
+def _renamed_maker(ssp_in, ssp_out):
+    """The SSP with every FMU's ``generationTool`` replaced: the same FMUs as made by another
+    tool (the test FMUs under tests/fmus refuse fmi2Reset, so they could never be kept)."""
+    import io
+    import zipfile
+
+    from verifier.fmubuild.identity import GENERATION_TOOL
+
+    def rewrite(data, fn):
+        out = io.BytesIO()
+        with zipfile.ZipFile(io.BytesIO(data)) as zin, \
+                zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as zout:
+            for info in zin.infolist():
+                zout.writestr(info, fn(info.filename, zin.read(info)))
+        return out.getvalue()
+
+    def fmu(name, body):
+        if name != "modelDescription.xml":
+            return body
+        assert GENERATION_TOOL.encode() in body
+        return body.replace(GENERATION_TOOL.encode(), b"Another Tool 1.0")
+
+    ssp_out.write_bytes(rewrite(ssp_in.read_bytes(), lambda name, body: rewrite(
+        body, fmu) if name.endswith(".fmu") else body))
+    return ssp_out
+
+
+def test_an_fmu_of_another_tool_is_kept_only_when_asked_for(tmp_path, monkeypatch):
+    """Many exported FMUs reset incompletely: by default only this package's FMUs are kept;
+    ``VERIFIER_REUSE_FMUS=all`` keeps the others too, and their runs equal new instances'."""
+    from verifier.system.closed_loop import default_ssp
+
+    ssp = _renamed_maker(default_ssp(), tmp_path / "another_tool.ssp")
+    scenario = Scenario(duration=0.5, seed=3)
+    runs = {}
+    for mode in ("", "all"):
+        monkeypatch.setenv(pool.REUSE_ENV, mode)
+        pool.clear()
+        with pool.reusing():
+            runs[mode] = [simulate(scenario, ssp=ssp) for _ in range(2)]
+            kept = set(pool.kept())
+        assert kept == ({"scenario", "sensors", "controller", "plant"} if mode else set())
+    pool.clear()
+    first = runs[""][0].signals
+    for run in runs[""][1:] + runs["all"]:
+        assert set(run.signals) == set(first)
+        for name, sig in first.items():
+            assert np.array_equal(run.signals[name].values, sig.values), name

@@ -11,9 +11,8 @@ from __future__ import annotations
 from xml.sax.saxutils import quoteattr
 
 from .fmi_units import BASE, UNITS
+from .identity import GENERATION_TOOL
 from .spec import ModelSpec, Variable
-
-GENERATION_TOOL = "balance-verifier FMU builder"
 
 #: CoSimulation capability flags (FMI 2.0, section 4.3.1), in the order written.
 CAPABILITIES = (

@@ -16,12 +16,19 @@ instantiates it: about 55 ms of CPU, a third of a 30 s campaign sample. Inside
   set again return fmi2OK (:meth:`verifier.master.fmu.FMUInstance.reset`). Anything else is
   freed and the next run loads a new instance: an instance in an error state is never reset;
 - an FMU that declares ``canBeInstantiatedOnlyOncePerProcess`` is never kept;
+- by default only FMUs built by this package (``generationTool``
+  :data:`~verifier.fmubuild.identity.GENERATION_TOOL`) are kept: their ``fmi2Reset`` is
+  known to restore every state, value and the noise generator (tests/test_fmu_reuse.py),
+  while many exported FMUs reset incompletely, and a sample's result would then depend on
+  what its worker ran before. ``VERIFIER_REUSE_FMUS=all`` keeps every FMU (for FMUs you
+  know reset correctly);
 - at most :data:`MAX_SYSTEMS` systems are kept (the least recently used is freed); the
   unpacked files live in a run folder of this process (``verifier.tempdirs``), removed when
   the entry goes and at exit (a killed process's folder is removed by the next run).
 
 ``VERIFIER_REUSE_FMUS=0`` turns reuse off (every run loads new instances, as outside
-:func:`reusing`); results are byte-identical either way (tests/test_fmu_reuse.py).
+:func:`reusing`), ``all`` extends it to every FMU; for this package's FMUs results are
+byte-identical either way (tests/test_fmu_reuse.py).
 """
 
 from __future__ import annotations
@@ -36,11 +43,12 @@ from collections import OrderedDict
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
+from ..fmubuild.identity import GENERATION_TOOL
 from ..tempdirs import run_dir
 from .fmu import FMUInstance, sha256
 from .status import FmiStatus
 
-#: environment variable: ``0`` turns instance reuse off
+#: environment variable: ``0`` turns instance reuse off, ``all`` extends it to every FMU
 REUSE_ENV = "VERIFIER_REUSE_FMUS"
 #: systems (SSP contents) whose instances are kept per process
 MAX_SYSTEMS = 4
@@ -154,6 +162,7 @@ def release(lease: Lease | None, values: dict | None, result) -> None:
         ok = (result is not None and name not in failed
               and inst.worst_status <= FmiStatus.WARNING
               and not inst.cs.canBeInstantiatedOnlyOncePerProcess
+              and _resets_known(inst)
               and inst.reset((values or {}).get(name, {}).keys()))
         if ok:
             keep[name] = inst
@@ -188,6 +197,13 @@ def kept() -> dict[str, list[FMUInstance]]:
                 if insts:
                     out.setdefault(name, []).extend(insts)
     return out
+
+
+def _resets_known(inst: FMUInstance) -> bool:
+    """Whether ``inst`` may be reset for another run: one of this package's FMUs, or any
+    with ``VERIFIER_REUSE_FMUS=all``."""
+    return (inst.md.generationTool == GENERATION_TOOL
+            or os.environ.get(REUSE_ENV, "").strip().lower() == "all")
 
 
 def _free(inst: FMUInstance) -> None:
