@@ -75,8 +75,7 @@ def simulate(scenario: Scenario | str | Path | None = None, *, ssp: str | Path |
         Keep every signal in memory for ``RunResult.signals`` (arrays preallocated for the
         whole run, so memory grows with the run length; a run whose arrays would exceed
         :data:`MAX_RECORD_BYTES` is refused). ``False``: ``RunResult.signals`` is empty and
-        memory stays constant whatever the run length - use it with ``log`` when only the
-        log is wanted (``verify simulate`` does).
+        memory stays constant - use it with ``log`` when only the log is wanted.
     profile : bool
         Measure the wall time spent inside FMU calls (``RunResult.fmu_time``).
     stop_on_fallen : bool
@@ -86,6 +85,8 @@ def simulate(scenario: Scenario | str | Path | None = None, *, ssp: str | Path |
     stop_when : ``"component.variable"``, a list of one, or a dict, optional
         The Boolean output that ends the run cleanly after the step where it becomes true
         (status ``stopped``; a dict maps it to its (status, reason)).
+    work_dir : path, optional
+        Where the run unpacks its SSP and FMUs (default: a temporary folder); given: no reuse.
     kernel : ``"c"`` or ``"python"``, optional
         The stepping loop: the compiled kernel (default, :mod:`verifier.master.kernel`) or
         the Python reference loop (:mod:`verifier.master.loop`); both make the same FMU calls
@@ -100,7 +101,7 @@ def simulate(scenario: Scenario | str | Path | None = None, *, ssp: str | Path |
     ssp_path = Path(ssp) if ssp is not None else default_ssp()
     tmp = run_dir(work_dir)
     insts: dict[str, FMUInstance] = {}
-    held: dict[str, Any] = {}    # the pool's lease (instance reuse) and the run
+    held: dict[str, Any] = {"reuse": work_dir is None}  # the pool's lease, and the run
     result = None
     try:
         run = held["run"] = _prepare(
@@ -129,7 +130,8 @@ def _prepare(scenario, scenario_given, ssp_path, tmp, insts, held, *, log, schem
     the values and the plan, load the FMUs (into ``insts``, freed by the caller, or taken
     from :mod:`verifier.master.pool` under ``held["lease"]``, given back by the caller) and
     attach the observers."""
-    lease = held["lease"] = pool.acquire(ssp_path, lambda folder: read_ssp(ssp_path, folder))
+    lease = held["lease"] = pool.acquire(ssp_path, lambda folder: read_ssp(
+        ssp_path, folder)) if held["reuse"] else None
     system = lease.system if lease is not None else read_ssp(ssp_path, tmp / "ssp")
     if not system.components:
         raise InputError("the system has no components", file=str(ssp_path))
