@@ -177,3 +177,35 @@ def test_an_fmu_of_another_tool_is_kept_only_when_asked_for(tmp_path, monkeypatc
         assert set(run.signals) == set(first)
         for name, sig in first.items():
             assert np.array_equal(run.signals[name].values, sig.values), name
+
+
+def test_threads_keep_their_own_instances(tmp_path):
+    """Two threads running samples at once (a worker with several threads) never share a kept
+    instance: each run equals a run on new instances."""
+    import threading
+
+    scenario = Scenario(duration=0.3, seed=5)
+    new = simulate(scenario)
+    pool.clear()
+    runs, errors = [], []
+
+    def worker():
+        try:
+            with pool.reusing():
+                for _ in range(3):
+                    runs.append(simulate(scenario))
+        except BaseException as exc:   # reported by the assertion below
+            errors.append(exc)
+
+    threads = [threading.Thread(target=worker) for _ in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    kept = pool.kept()
+    pool.clear()
+    assert not errors and len(runs) == 6
+    assert all(len(kept[name]) == 2 for name in ("scenario", "sensors", "controller", "plant"))
+    for run in runs:
+        for name, sig in new.signals.items():
+            assert np.array_equal(run.signals[name].values, sig.values), name

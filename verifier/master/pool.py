@@ -22,7 +22,8 @@ instantiates it: about 55 ms of CPU, a third of a 30 s campaign sample. Inside
   while many exported FMUs reset incompletely, and a sample's result would then depend on
   what its worker ran before. ``VERIFIER_REUSE_FMUS=all`` keeps every FMU (for FMUs you
   know reset correctly);
-- at most :data:`MAX_SYSTEMS` systems are kept (the least recently used is freed); the
+- each thread keeps its own systems, at most :data:`MAX_SYSTEMS` (the least recently used
+  is freed), so threads running samples at once never share an instance; the
   unpacked files live in a run folder of this process (``verifier.tempdirs``), removed when
   the entry goes and at exit (a killed process's folder is removed by the next run).
 
@@ -50,7 +51,7 @@ from .status import FmiStatus
 
 #: environment variable: ``0`` turns instance reuse off, ``all`` extends it to every FMU
 REUSE_ENV = "VERIFIER_REUSE_FMUS"
-#: systems (SSP contents) whose instances are kept per process
+#: systems (SSP contents) whose instances are kept per thread (each thread keeps its own)
 MAX_SYSTEMS = 4
 #: event kinds that name a component which failed or ended the simulation
 _FAILED_KINDS = frozenset({"error", "discard", "fatal", "terminated"})
@@ -78,7 +79,22 @@ class Lease:
     instances: dict[str, FMUInstance] = field(default_factory=dict)
 
 
-_ENTRIES: "OrderedDict[str, _Entry]" = OrderedDict()
+#: thread -> its kept systems. Each thread keeps its own (a worker of a cluster started with
+#: several threads per worker runs several samples at once): an entry, its instances and its
+#: folder are then only ever used, evicted and removed by the thread that made them.
+_BY_THREAD: "dict[int, OrderedDict[str, _Entry]]" = {}
+
+
+def _entries() -> "OrderedDict[str, _Entry]":
+    """This thread's kept systems (under :data:`_LOCK`)."""
+    return _BY_THREAD.setdefault(threading.get_ident(), OrderedDict())
+
+
+def _take_all() -> list[_Entry]:
+    """Every thread's kept systems, removed from the pool (under :data:`_LOCK`)."""
+    entries = [e for mine in _BY_THREAD.values() for e in mine.values()]
+    _BY_THREAD.clear()
+    return entries
 
 
 @contextlib.contextmanager
@@ -104,9 +120,9 @@ def acquire(ssp_path: Path, read) -> Lease | None:
         return None
     key = sha256(ssp_path)
     with _LOCK:
-        entry = _ENTRIES.get(key)
+        entry = _entries().get(key)
         if entry is not None:
-            _ENTRIES.move_to_end(key)
+            _entries().move_to_end(key)
     if entry is None:
         folder = run_dir()
         try:
@@ -116,9 +132,10 @@ def acquire(ssp_path: Path, read) -> Lease | None:
             raise
         entry = _Entry(folder, system)
         with _LOCK:
-            _ENTRIES[key] = entry
-            evicted = [_ENTRIES.popitem(last=False)[1] for _ in
-                       range(max(0, len(_ENTRIES) - MAX_SYSTEMS))]
+            mine = _entries()
+            mine[key] = entry
+            evicted = [mine.popitem(last=False)[1] for _ in
+                       range(max(0, len(mine) - MAX_SYSTEMS))]
         for old in evicted:
             _drop(old)
     system = entry.system
@@ -129,7 +146,7 @@ def instances(lease: Lease) -> dict[str, FMUInstance]:
     """Component -> instance for the lease's run: a kept one (loaded, reset) where there is
     one, else a new one (model description read and checked, not loaded)."""
     with _LOCK:
-        entry = _ENTRIES.get(lease.key)
+        entry = _entries().get(lease.key)
         for name in lease.system.components:
             idle = entry.idle.get(name) if entry is not None else None
             if idle:
@@ -139,7 +156,7 @@ def instances(lease: Lease) -> dict[str, FMUInstance]:
             if entry is None:   # evicted since acquire (more systems than kept): back in
                 entry = _Entry(run_dir(), lease.system)
                 with _LOCK:
-                    _ENTRIES[lease.key] = entry
+                    _entries()[lease.key] = entry
             entry.made += 1
             lease.instances[name] = FMUInstance(
                 name, comp.fmu_path, where=comp.where,
@@ -169,7 +186,7 @@ def release(lease: Lease | None, values: dict | None, result) -> None:
         else:
             _free(inst)
     with _LOCK:
-        entry = _ENTRIES.get(lease.key)
+        entry = _entries().get(lease.key)
         if entry is not None:
             for name, inst in keep.items():
                 entry.idle.setdefault(name, []).append(inst)
@@ -182,8 +199,7 @@ def release(lease: Lease | None, values: dict | None, result) -> None:
 def clear() -> None:
     """Free every kept instance and remove the folders (at exit, and for tests)."""
     with _LOCK:
-        entries = list(_ENTRIES.values())
-        _ENTRIES.clear()
+        entries = _take_all()
     for entry in entries:
         _drop(entry)
 
@@ -192,7 +208,7 @@ def kept() -> dict[str, list[FMUInstance]]:
     """Component -> idle instances over every kept system (tests)."""
     out: dict[str, list[FMUInstance]] = {}
     with _LOCK:
-        for entry in _ENTRIES.values():
+        for entry in (e for mine in _BY_THREAD.values() for e in mine.values()):
             for name, insts in entry.idle.items():
                 if insts:
                     out.setdefault(name, []).extend(insts)
@@ -225,7 +241,6 @@ def _at_exit() -> None:
     # the libraries stay loaded (unloading at interpreter exit can run a library's
     # destructors in a half-torn-down process); only the files go
     with _LOCK:
-        entries = list(_ENTRIES.values())
-        _ENTRIES.clear()
+        entries = _take_all()
     for entry in entries:
         shutil.rmtree(entry.folder, ignore_errors=True)
