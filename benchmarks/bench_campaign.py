@@ -7,36 +7,40 @@ mass and gyro bias, no logs, so every configuration does the same work) three wa
 ``--repeat`` rounds whose order alternates (direct, 1, 2 workers; then 2, 1, direct; ...),
 and prints medians:
 
-* ``direct``: in this process, one after the other, as ``verify --jobs 1`` runs them;
+* ``direct``: one after the other in one process, as ``verify --jobs 1`` runs them;
 * ``1 worker``: on the executor's embedded cluster (:func:`verifier.executor.local_cluster`)
   of 1 worker process;
 * ``2 workers``: on the same kind of cluster of 2 worker processes.
 
-Each configuration starts from the same steady state: this process and every worker have
-run one sample before the timed round (file parsed and bound, FMUs built and loaded). A
-cluster is started for its round and closed after it (start-up and warm-up not timed), so
-only one cluster is ever alive and no idle cluster's ticks are counted against another.
-Measures, each over the same ``--samples`` samples:
+Each configuration lives in its own process (a child of this one, started once), so no
+configuration's scheduler, nannies or client share a process with another's, and each is in
+the same steady state before the timed rounds: the process (and each worker) has run one
+untimed round of the same samples (file parsed and bound, FMU instances loaded and kept).
+A round is timed inside its process. Measures, each over the same ``--samples`` samples:
 
 * wall time [s] of the whole batch (``Executor.map`` returning, or the direct loop ending),
   the same clock on every side: samples per second, and the speed-up of 2 workers over 1
   (target >= 1.8x on 2 cores; other jobs on the machine lower it, so the load average is
-  printed with it);
-* CPU time [s], user + system: of this process for ``direct``; of this process (client,
-  scheduler, nannies) plus the worker processes for a cluster, so the executor's own work is
-  counted wherever it runs. The executor's overhead per sample is (1 worker - direct) / N in
+  printed with it, and the speed-up two CPU-bound processes get over one after each round:
+  the most any parallel run could show at that moment);
+* CPU time [s] (each process's own CPU clock, ``time.process_time``, user + system of all
+  its threads): of the configuration's process (for a cluster: the client, the scheduler
+  and the nannies) plus its worker processes (read there through ``Client.run``), so the
+  executor's own work is counted wherever it runs. The executor's overhead per sample is (1 worker - direct) / N in
   CPU time, as a share of the direct CPU time of a sample (target <= 5 % for 30 s runs).
+  An idle cluster's own cost (its ticks and heartbeats, CPU per second) is printed too.
 
 It also prints where a direct sample's CPU goes: the master's stepping loop (with the
-recorder's chunk copies), the rest of ``simulate()`` (reading the SSP, loading or resetting
-the FMUs, parameters, initialization), and the sample's other work (scenario and vehicle of
-the sample, requirement evaluation).
+recorder's chunk copies), the rest of ``simulate()`` (the kept FMU instances reset, the
+parameters of the sample's vehicle, the plan, initialization), and the sample's other work
+(scenario and vehicle of the sample, requirement evaluation).
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import shutil
 import statistics
 import sys
 import tempfile
@@ -75,13 +79,9 @@ requirements:
 CONFIGS = ("direct", "1 worker", "2 workers")
 
 
-def _cpu(procs) -> float:
-    """User + system CPU seconds of the processes (psutil; a distributed dependency)."""
-    return sum(sum(p.cpu_times()[:2]) for p in procs)
-
-
 def breakdown(rf, tasks) -> dict[str, float]:
     """Median CPU seconds per direct sample: loop, rest of simulate(), rest of the sample."""
+    from verifier.master.pool import reusing
     from verifier.requirements.single_run import simulate_scenario
     from verifier.requirements.tasks import run_task
     loop, sim, whole = [], [], []
@@ -90,7 +90,8 @@ def breakdown(rf, tasks) -> dict[str, float]:
         fields = {k: v for k, v in t.values.items() if k not in models}
         scenario = rf.scenario_with(fields) if fields else rf.scenario
         c0 = time.process_time()
-        run = simulate_scenario(rf, scenario, None, t.ssp, varied=models)
+        with reusing():   # as run_task runs it: the kept FMU instances, reset
+            run = simulate_scenario(rf, scenario, None, t.ssp, varied=models)
         sim.append(time.process_time() - c0)
         loop.append(run.loop_cpu)
         c0 = time.process_time()
@@ -100,32 +101,85 @@ def breakdown(rf, tasks) -> dict[str, float]:
             "sample": statistics.median(whole)}
 
 
-def timed_round(name, tasks, warm, me) -> tuple[float, float]:
-    """(wall s, CPU s) of one round of configuration ``name`` over ``tasks``."""
-    import psutil
+def _tasks(duration: float, samples: int, folder: Path):
+    """(bound file, run tasks) of the benchmark campaign, its file written in ``folder``."""
+    from verifier.requirements.loader import load_requirement_file
+    from verifier.requirements.runs import resolve_system
+    from verifier.requirements.signals import default_catalog
+    from verifier.requirements.tasks import RunTask
+    path = folder / "bench.yaml"
+    path.write_text(FILE.format(duration=f"{duration:g}", samples=samples))
+    rf = load_requirement_file(path)
+    rf.bind(default_catalog(rf.system))
+    ssp = resolve_system(rf)
+    return rf, [RunTask.of(rf, f"sample-{i}", v, file=str(path), keep_plots=False, ssp=ssp)
+                for i, v in enumerate(rf.campaign.sample_values(samples))]
 
-    from verifier.executor import Executor, local_cluster
+
+def serve(name: str, duration: float, samples: int, folder: str, conn) -> None:
+    """One configuration in its own process: set up and warm up, then time a round of the
+    samples for each ``"round"`` received, ``(wall s, CPU s)`` sent back; ``"idle"``: the
+    CPU per second of the process and its workers over 2 s of doing nothing."""
     from verifier.requirements.tasks import run_task
+    _, tasks = _tasks(duration, samples, Path(folder))
+    owned = []
+    cpu = time.process_time
     if name == "direct":
-        c0, t0 = _cpu([me]), time.perf_counter()
-        for t in tasks:
-            run_task(t)
-        return time.perf_counter() - t0, _cpu([me]) - c0
-    n = int(name.split()[0])
-    cluster = local_cluster(n)
-    ex = Executor(scheduler=cluster.scheduler_address)
+        def batch():
+            for t in tasks:
+                run_task(t)
+    else:
+        from verifier.executor import Executor, local_cluster
+        cluster = local_cluster(int(name.split()[0]))
+        ex = Executor(scheduler=cluster.scheduler_address)
+        owned += [ex, cluster]
+
+        def cpu():
+            # each process's own CPU clock (ns resolution; psutil's is 10 ms ticks), read
+            # in the workers by the client: the cost of that read is counted, once
+            return time.process_time() + sum(ex.client().run(time.process_time).values())
+
+        def batch():
+            ex.map(run_task, tasks)
+    batch()                       # the untimed round: file bound, FMUs loaded everywhere
+    time.sleep(1.0)               # the start-up's last messages
+    conn.send("ready")
     try:
-        ex.map(run_task, [warm] * n, batch_size=1)      # every worker loads file and FMUs
-        pids = ex.client().run(os.getpid).values()
-        procs = [me] + [psutil.Process(p) for p in pids]
-        time.sleep(0.2)            # let the start-up's last messages settle
-        c0, t0 = _cpu(procs), time.perf_counter()
-        ex.map(run_task, tasks)
-        wall = time.perf_counter() - t0
-        return wall, _cpu(procs) - c0
+        while (cmd := conn.recv()) != "stop":
+            c0, t0 = cpu(), time.perf_counter()
+            if cmd == "idle":
+                time.sleep(2.0)
+            else:
+                batch()
+            wall = time.perf_counter() - t0
+            conn.send((wall, cpu() - c0))
     finally:
-        ex.close()
-        cluster.close()
+        for thing in owned:
+            thing.close()
+
+
+def burn(conn) -> None:
+    """A reference load: for each number received, that many CPU seconds of a pure Python
+    loop, then "done" (the ceiling of a parallel speed-up on this machine right now)."""
+    while (seconds := conn.recv()) is not None:
+        t = time.process_time()
+        while time.process_time() - t < seconds:
+            pass
+        conn.send("done")
+
+
+def ceiling(burners, seconds: float = 0.3) -> float:
+    """Speed-up of two burners over one: 2 x wall(1) / wall(2), for the same CPU each."""
+    t0 = time.perf_counter()
+    burners[0].send(seconds)
+    burners[0].recv()
+    one = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    for b in burners:
+        b.send(seconds)
+    for b in burners:
+        b.recv()
+    return 2 * one / (time.perf_counter() - t0)
 
 
 def main(argv=None) -> int:
@@ -135,36 +189,61 @@ def main(argv=None) -> int:
     ap.add_argument("--repeat", type=int, default=5, help="alternating rounds (median)")
     args = ap.parse_args(argv)
 
-    import psutil
+    import multiprocessing as mp
 
-    from verifier.requirements.loader import load_requirement_file
-    from verifier.requirements.runs import resolve_system
-    from verifier.requirements.signals import default_catalog
-    from verifier.requirements.tasks import RunTask, run_task
+    from verifier.requirements.tasks import run_task
 
     tmp = Path(tempfile.mkdtemp(prefix="bench_campaign_"))
-    path = tmp / "bench.yaml"
-    path.write_text(FILE.format(duration=f"{args.duration:g}", samples=args.samples))
-    rf = load_requirement_file(path)
-    rf.bind(default_catalog(rf.system))
-    ssp = resolve_system(rf)
-    values = rf.campaign.sample_values(args.samples)
-    tasks = [RunTask.of(rf, f"sample-{i}", v, file=str(path), keep_plots=False, ssp=ssp)
-             for i, v in enumerate(values)]
-    warm = RunTask.of(rf, "warm", values[0], file=str(path), keep_plots=False, ssp=ssp)
-    me = psutil.Process()
-    run_task(warm)       # this process too: file bound, FMUs loaded, as each worker
-
+    rf, tasks = _tasks(args.duration, args.samples, tmp)
+    for t in tasks:       # the breakdown's process in the same state as the others
+        run_task(t)
+    split = breakdown(rf, tasks)
+    ctx = mp.get_context("spawn")
+    peers = {}
     cpu = {k: [] for k in CONFIGS}
     wall = {k: [] for k in CONFIGS}
-    loads = []
-    split = breakdown(rf, tasks)
-    for r in range(args.repeat):
-        for name in (CONFIGS if r % 2 == 0 else CONFIGS[::-1]):
-            w, c = timed_round(name, tasks, warm, me)
-            wall[name].append(w)
-            cpu[name].append(c)
-        loads.append(os.getloadavg()[0])
+    loads, ceilings, burners = [], [], []
+    try:
+        for _ in range(2):
+            here, there = ctx.Pipe()
+            proc = ctx.Process(target=burn, args=(there,))
+            proc.start()
+            burners.append((proc, here))
+        for name in CONFIGS:
+            here, there = ctx.Pipe()
+            proc = ctx.Process(target=serve, args=(name, args.duration, args.samples,
+                                                   str(tmp), there))
+            proc.start()
+            peers[name] = (proc, here)
+        for proc, conn in peers.values():
+            assert conn.recv() == "ready"
+        idle = {}
+        for name in CONFIGS[1:]:
+            peers[name][1].send("idle")
+            w, c = peers[name][1].recv()
+            idle[name] = c / w
+        for r in range(args.repeat):
+            for name in (CONFIGS if r % 2 == 0 else CONFIGS[::-1]):
+                peers[name][1].send("round")
+                w, c = peers[name][1].recv()
+                wall[name].append(w)
+                cpu[name].append(c)
+            loads.append(os.getloadavg()[0])
+            ceilings.append(ceiling([conn for _, conn in burners]))
+    finally:
+        for proc, conn in burners:
+            conn.send(None)
+            proc.join(timeout=60)
+        for proc, conn in peers.values():
+            try:
+                conn.send("stop")
+            except OSError:
+                pass
+        for proc, _ in peers.values():
+            proc.join(timeout=60)
+        shutil.rmtree(tmp, ignore_errors=True)
+    split["idle"] = idle
+    split["ceiling"] = ceilings
     report(args, cpu, wall, loads, split)
     return 0
 
@@ -177,10 +256,12 @@ def report(args, cpu, wall, loads, split) -> None:
     print(f"campaign benchmark: {n} samples of {args.duration:g} s simulated, "
           f"{args.repeat} rounds in alternating order, medians (cores: {os.cpu_count()}, "
           f"load average during the rounds {min(loads):.1f}-{max(loads):.1f})")
-    print("  every side: the same samples from a warm state (file bound, FMUs loaded); a "
-          "cluster's start-up is not timed")
-    print("  wall = the whole batch, submit to last result; CPU = user + system of this "
-          "process (+ the workers for a cluster: client, scheduler, nannies, workers)")
+    print("  every side: the same samples, each configuration in its own process, from a "
+          "steady state (one untimed round first: file bound, FMUs loaded); start-up not timed")
+    idle = ", ".join(f"{k} {v * 1e3:.1f} ms" for k, v in split["idle"].items())
+    print("  wall = the whole batch, submit to last result; CPU = process_time of the "
+          "configuration's process (+ its workers: client, scheduler, nannies, workers); an "
+          f"idle cluster costs per second of CPU: {idle}")
     print(f"  {'':10s} {'wall s':>7s} {'samples/s':>10s} {'CPU s':>7s} {'CPU/sample':>11s}"
           f"   wall / CPU of each round")
     for k in CONFIGS:
@@ -193,7 +274,10 @@ def report(args, cpu, wall, loads, split) -> None:
           f"{(split['sample'] - split['simulate']) * 1e3:.1f} ms")
     speedup = mw["1 worker"] / mw["2 workers"]
     print(f"  speed-up 2 workers / 1 worker (samples per second, wall): {speedup:.2f}x "
-          f"(target >= 1.8x); 2 workers / direct: {mw['direct'] / mw['2 workers']:.2f}x")
+          f"(target >= 1.8x); 2 workers / direct: {mw['direct'] / mw['2 workers']:.2f}x; "
+          f"the machine's ceiling now (two CPU-bound processes against one, after each "
+          f"round): {statistics.median(split['ceiling']):.2f}x "
+          f"({', '.join(f'{x:.2f}' for x in split['ceiling'])})")
     overhead = (mc["1 worker"] - mc["direct"]) / n
     share = overhead / (mc["direct"] / n)
     print(f"  executor overhead per sample (CPU, 1 worker - direct): {overhead * 1e3:+.1f} ms "

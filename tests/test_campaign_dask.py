@@ -119,7 +119,8 @@ def test_ctrl_c_writes_a_valid_report_marked_incomplete(tmp_path, jobs):
     LocalCluster too), after a few samples finished."""
     path = tmp_path / "campaign.yaml"
     # enough samples that the run cannot end before the interrupt arrives: progress comes
-    # per batch (about four per worker), and the samples got fast (seen: done at 60)
+    # per batch (about two per worker, at most 8 samples), and the samples got fast (seen:
+    # done at 60)
     n = 600
     path.write_text(CAMPAIGN.replace("samples: 6", f"samples: {n}"))
     out = tmp_path / "out"

@@ -73,11 +73,14 @@ def default_jobs() -> int:
 
 
 def default_batch_size(n_items: int, workers: int) -> int:
-    """Items per Dask task: about four batches per worker (so a slow batch or a lost worker
-    delays the end little), at most 8 items (so progress and Ctrl-C stay responsive)."""
+    """Items per Dask task: about two batches per worker (so a slow batch or a lost worker
+    delays the end by half a worker's share at most), at most 8 items (so progress and
+    Ctrl-C stay responsive). A task costs about 8 ms of CPU in the scheduler, the client
+    and the worker (measured with benchmarks/bench_campaign.py): 8 % of a 30 s closed-loop
+    run of 0.1 s, so a run alone in a batch pays it in full."""
     if n_items <= 0:
         return 1
-    return max(1, min(8, n_items // (4 * max(1, workers))))
+    return max(1, min(8, n_items // (2 * max(1, workers))))
 
 
 @dataclass
