@@ -203,9 +203,12 @@ def test_threads_keep_their_own_instances(tmp_path):
     for t in threads:
         t.join()
     kept = pool.kept()
-    pool.clear()
     assert not errors and len(runs) == 6
     assert all(len(kept[name]) == 2 for name in ("scenario", "sensors", "controller", "plant"))
+    with pool.reusing():                     # the next thread's first run frees the kept
+        simulate(scenario)                   # instances of the threads that ended
+    assert all(len(insts) == 1 for insts in pool.kept().values())
+    pool.clear()
     for run in runs:
         for name, sig in new.signals.items():
             assert np.array_equal(run.signals[name].values, sig.values), name

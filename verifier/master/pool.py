@@ -90,6 +90,14 @@ def _entries() -> "OrderedDict[str, _Entry]":
     return _BY_THREAD.setdefault(threading.get_ident(), OrderedDict())
 
 
+def _of_ended_threads() -> list[_Entry]:
+    """The kept systems of threads that have ended, removed from the pool (under
+    :data:`_LOCK`): a thread pool that replaces its threads leaves no instances behind."""
+    alive = {t.ident for t in threading.enumerate()}
+    return [e for ident in [i for i in _BY_THREAD if i not in alive]
+            for e in _BY_THREAD.pop(ident).values()]
+
+
 def _take_all() -> list[_Entry]:
     """Every thread's kept systems, removed from the pool (under :data:`_LOCK`)."""
     entries = [e for mine in _BY_THREAD.values() for e in mine.values()]
@@ -132,10 +140,11 @@ def acquire(ssp_path: Path, read) -> Lease | None:
             raise
         entry = _Entry(folder, system)
         with _LOCK:
+            evicted = _of_ended_threads()
             mine = _entries()
             mine[key] = entry
-            evicted = [mine.popitem(last=False)[1] for _ in
-                       range(max(0, len(mine) - MAX_SYSTEMS))]
+            evicted += [mine.popitem(last=False)[1] for _ in
+                        range(max(0, len(mine) - MAX_SYSTEMS))]
         for old in evicted:
             _drop(old)
     system = entry.system
