@@ -3,7 +3,8 @@
     python benchmarks/bench_master.py [--duration 30] [--repeat 5] [--baseline DIR|REV]
 
 On the sine scenario (0.5 m / 15 s, 1 ms, 4 FMUs) exported once as a stand-alone SSP
-(``verify simulate --export-ssp``), measured side by side in one run, CPU time (user + system,
+(``verify simulate --export-ssp``), measured side by side in one run, every process pinned to
+one core (ecos' worker threads would otherwise spin on the second), CPU time (user + system,
 of the process or of the child process), the median of ``--repeat`` runs of each
 configuration taken in alternating rounds (round 1 runs every configuration once, then
 round 2...), so a change in machine load hits every configuration alike:
@@ -67,10 +68,20 @@ def _cpu_children() -> float:
     return r.ru_utime + r.ru_stime
 
 
+def _one_core() -> None:
+    """Runs in each child before it starts: the child and its threads on one core. ecos
+    starts worker threads even with ``--noParallel``; on an idle second core they spin, and
+    its CPU time (0.65 s on one run) then counts work no one asked for, so a ratio to it
+    would flatter the tool; on one core ecos is at its best (0.32 s), and so is everyone."""
+    if hasattr(os, "sched_setaffinity"):
+        os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
+
+
 def _child(cmd: list[str], cwd: Path, env=None) -> tuple[float, subprocess.CompletedProcess]:
-    """CPU seconds of the child process running ``cmd`` (user + system)."""
+    """CPU seconds of the child process running ``cmd`` (user + system), on one core."""
     c0 = _cpu_children()
-    cp = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, env=env)
+    cp = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, env=env,
+                        preexec_fn=_one_core)
     return _cpu_children() - c0, cp
 
 
@@ -181,7 +192,7 @@ def dump_plan(config: dict) -> dict:
 
 def _sub(config: dict) -> dict:
     cp = subprocess.run([sys.executable, __file__, "--one", json.dumps(config)],
-                        capture_output=True, text=True)
+                        capture_output=True, text=True, preexec_fn=_one_core)
     if cp.returncode != 0:
         return {"cpu": float("nan"), "status": f"failed: {cp.stderr.strip()[-300:]}"}
     return json.loads(cp.stdout.strip().splitlines()[-1])
