@@ -29,8 +29,8 @@
 #
 # Required: a pass probability of at least 0.9 at 95 % confidence (two-sided Clopper-Pearson
 # lower bound). With 64 samples (about 30 s on two cores, nominal run and report included)
-# that passes with at most one
-# failing sample (0/64 gives a lower bound of 0.944, 1/64 0.916, 2/64 0.892). Showing 0.95
+# that passes with at most one failing sample (0/64 gives a lower bound of 0.944, 1/64 0.916,
+# 2/64 0.892). Showing 0.95
 # needs at least 72 samples without a failure and 0.99 at least 368:
 # raise pass_probability and run 'verify FILE --samples 512'.
 id: robustness_parameters
