@@ -26,12 +26,14 @@ def _env(**extra) -> dict:
 
 
 def test_a_run_imports_no_pint_design_or_plotting(tmp_path):
-    """``verify simulate --no-log`` imports only what a run uses."""
+    """``verify simulate --no-log`` imports only what a run uses: not fmpy (the master reads
+    the model description and loads the library itself), nor the log writer or SSP writer."""
     scen = tmp_path / "s.yaml"
     scen.write_text("scenario:\n  duration: 0.2 s\n  step: 1 ms\n"
                     "  setpoint: {kind: sine, amplitude: 0.5 m, period: 15 s}\n")
-    heavy = ["pint", "scipy", "control", "matplotlib", "dask", "verifier.design",
-             "verifier.requirements", "verifier.report"]
+    heavy = ["pint", "scipy", "control", "matplotlib", "dask", "jinja2", "fmpy", "attr",
+             "verifier.design", "verifier.requirements", "verifier.report",
+             "verifier.fmubuild.builder"]
     code = ("import sys, json\nfrom verifier.cli import main\n"
             f"rc = main(['simulate', {str(scen)!r}, '--ssp', {str(default_ssp())!r}, "
             "'--no-log'])\n"

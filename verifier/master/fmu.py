@@ -1,28 +1,27 @@
 """One FMU instance as the master drives it: model description checks, capability flags,
 the raw ctypes entry points for the step loop, and a logger that keeps the FMU's messages.
 
-fmpy's ``FMU2Slave`` loads the binary and declares the C signatures; the hot loop then calls
-the ctypes functions directly with value-reference and value arrays prepared once, so no
-Python lists are built per step and every status code is checked by the master itself.
+The description comes from the project's reader (:mod:`verifier.system.fmu_description`,
+cached by the FMU's SHA-256) and the library is loaded by :mod:`verifier.master.fmi2_library`,
+which declares the C signatures; the hot loop then calls the ctypes functions directly with
+value-reference and value arrays prepared once, so no Python lists are built per step and
+every status code is checked by the master itself.
 """
 
 from __future__ import annotations
 
 import ctypes
-import hashlib
 import os
 import shutil
-import tempfile
 from collections import deque
 from pathlib import Path
 
-from fmpy import extract, platform, read_model_description, supported_platforms
-from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2CoSimulation)
-
 from .. import crash
 from ..errors import InputError, ToolError
-from ..system.variables import VariableRecord, unit_definitions, variable_records
+from ..system.fmu_description import DescriptionError, describe, sha256
+from ..system.variables import VariableRecord
+from .fmi2_library import (PLATFORM, CallbackFunctions, Fmi2Library, LoggerType,
+                           add_logger_proxy, extract, fmi2CoSimulation, memory_callbacks)
 from .status import FmiStatus
 
 __all__ = ["FMUInstance", "FMUStatusError", "VariableRecord", "sha256"]
@@ -46,24 +45,7 @@ def _route_message(env, instance, status, category, message):
         target.append((int(status), message.decode("utf-8", "replace") if message else ""))
 
 
-_LOGGER = fmi2CallbackLoggerTYPE(_route_message)
-
-
-#: FMU file SHA-256 -> (model description, variable records, unit definitions) of an FMU
-#: found usable: every run of a sweep or campaign extracts the same FMUs anew, and reading
-#: their descriptions again cost about 10 ms per FMU and run. Same bytes, same description;
-#: none of the three is changed after it is read.
-_DESCRIBED: dict[str, tuple] = {}
-_MAX_DESCRIBED = 64
-
-
-def sha256(path: str | Path) -> str:
-    """Hex SHA-256 digest of the file at ``path``."""
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        for block in iter(lambda: f.read(1 << 20), b""):
-            h.update(block)
-    return h.hexdigest()
+_LOGGER = LoggerType(_route_message)
 
 
 def settable_before_initialization(v) -> bool:
@@ -93,10 +75,9 @@ class FMUInstance:
         self.where = where
         label = f"{where}: component '{name}'" if where else f"component '{name}'"
         self.sha256 = sha256(self.path)
-        known = _DESCRIBED.get(self.sha256)
         try:
-            md = known[0] if known else read_model_description(str(self.path), validate=False)
-        except Exception as exc:  # fmpy raises assorted errors for broken archives/XML
+            md = describe(self.path, self.sha256)
+        except (DescriptionError, OSError) as exc:
             raise InputError(f"{label}: cannot read {self.path.name}: {exc}") from None
         if md.fmiVersion != "2.0":
             raise InputError(f"{label}: {self.path.name} is FMI {md.fmiVersion}; only FMI 2.0 "
@@ -108,23 +89,17 @@ class FMUInstance:
         if cs.needsExecutionTool:
             raise InputError(f"{label}: {self.path.name} needs an external execution tool "
                              "(needsExecutionTool=true), which this master cannot provide")
-        if not known and platform not in supported_platforms(str(self.path)):
-            raise InputError(f"{label}: {self.path.name} has no binary for {platform}")
-        if not known:
-            # name -> VariableRecord (unit, display unit, min, max, nominal resolved through
-            # the variable's declaredType), and the unit definitions
-            known = _DESCRIBED[self.sha256] = (md, variable_records(md), unit_definitions(md))
-            while len(_DESCRIBED) > _MAX_DESCRIBED:
-                del _DESCRIBED[next(iter(_DESCRIBED))]
+        if PLATFORM not in md.platforms:
+            raise InputError(f"{label}: {self.path.name} has no binary for {PLATFORM}")
         self.md = md
         self.cs = cs
         #: name -> VariableRecord: the one record the checks, plan and log use (read only)
-        self.variables = known[1]
-        self.units = known[2]
+        self.variables = md.variables
+        self.units = md.units
         self.stateful = len(md.derivatives) > 0
         self._unzip_root = Path(unzip_dir) if unzip_dir else None
         self.unzip_dir: str | None = None
-        self.slave: FMU2Slave | None = None
+        self.slave: Fmi2Library | None = None
         self.component = None
         self.messages: deque[tuple[int, str]] = deque(maxlen=50)
         self.worst_status = FmiStatus.OK
@@ -160,13 +135,15 @@ class FMUInstance:
     def load(self) -> None:
         """Unpacks the FMU and loads its library (crash reports then name this component);
         raises ToolError when it cannot."""
-        root = self._unzip_root or Path(tempfile.mkdtemp(prefix="fmu-"))
+        if self._unzip_root is None:
+            import tempfile
+            root = Path(tempfile.mkdtemp(prefix="fmu-"))
+        else:
+            root = self._unzip_root
         target = root / self.name
         try:
-            self.unzip_dir = extract(str(self.path), unzipdir=str(target))
-            self.slave = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzip_dir,
-                                   modelIdentifier=self.cs.modelIdentifier,
-                                   instanceName=self.name)
+            self.unzip_dir = extract(self.path, target)
+            self.slave = Fmi2Library(self.unzip_dir, self.cs.modelIdentifier)
         except Exception as exc:
             raise ToolError(f"component '{self.name}': cannot load {self.path.name}: {exc}") \
                 from None
@@ -180,21 +157,11 @@ class FMUInstance:
         """The raw ctypes entry points the loops call (again after a profiled run, whose
         timing wrappers replace them on the instance)."""
         dll = self.slave.dll
-        # the raw entry points; fmpy has set their argtypes/restype
+        # the raw entry points; Fmi2Library has set their argtypes/restype
         self.f_doStep = dll.fmi2DoStep
         self.f_getReal, self.f_setReal = dll.fmi2GetReal, dll.fmi2SetReal
         self.f_getInteger, self.f_setInteger = dll.fmi2GetInteger, dll.fmi2SetInteger
         self.f_getBoolean, self.f_setBoolean = dll.fmi2GetBoolean, dll.fmi2SetBoolean
-        # status queries after fmi2Discard (declared here: fmpy declares them only when its
-        # own wrappers are first used)
-        dll.fmi2GetBooleanStatus.argtypes = [ctypes.c_void_p, ctypes.c_int,
-                                             ctypes.POINTER(ctypes.c_int)]
-        dll.fmi2GetBooleanStatus.restype = ctypes.c_int
-        dll.fmi2GetRealStatus.argtypes = [ctypes.c_void_p, ctypes.c_int,
-                                          ctypes.POINTER(ctypes.c_double)]
-        dll.fmi2GetRealStatus.restype = ctypes.c_int
-        dll.fmi2Reset.argtypes = [ctypes.c_void_p]
-        dll.fmi2Reset.restype = ctypes.c_int
 
     def instantiate(self) -> None:
         """Instantiates the FMU with a logger that keeps its messages in ``messages``. An
@@ -202,19 +169,18 @@ class FMUInstance:
         by :meth:`reset`): nothing to do."""
         if self.component is not None:
             return
-        from fmpy.logging import addLoggerProxy
-
         env = _next_env[0]
         _next_env[0] += 1
         _LOG_TARGETS[env] = self.messages
         self._env = env
-        cb = fmi2CallbackFunctions()
+        cb = CallbackFunctions()
         cb.logger = _LOGGER
         cb.componentEnvironment = env
-        from fmpy import calloc, free
-        cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        addLoggerProxy(ctypes.byref(cb))
+        cb.allocateMemory, cb.freeMemory = memory_callbacks()
+        try:
+            add_logger_proxy(cb)
+        except OSError as exc:
+            raise ToolError(f"component '{self.name}': {exc}") from None
         self._callbacks = cb
         resource = Path(self.unzip_dir, "resources").as_uri()
         comp = self.slave.fmi2Instantiate(self.name.encode(), fmi2CoSimulation,
