@@ -21,8 +21,8 @@ FIELDS = [Field("x", "Real", "m", "position"), Field("v", "Real", "m/s"),
           Field("counts", "Integer", causality="input"), Field("flag", "Boolean")]
 
 
-def _write(path, n=100, chunk_size=256 * 1024, values=None, close=True):
-    w = LogWriter(path, chunk_size=chunk_size)
+def _write(path, n=100, chunk_size=256 * 1024, values=None, close=True, compression="lz4"):
+    w = LogWriter(path, chunk_size=chunk_size, compression=compression)
     w.metadata("run", {"scheme": "jacobi", "steps": n})
     ch = w.channel("plant", FIELDS)
     for k in range(n):
@@ -70,15 +70,18 @@ def test_non_finite_values_are_kept_bit_exact(tmp_path):
     assert math.isnan(msgs[0].x) and msgs[1].x == math.inf and msgs[1].v == -math.inf
 
 
-def test_independent_reader_schema_chunks_and_times(tmp_path):
-    _write(tmp_path / "c.mcap", 5000, chunk_size=16 * 1024)
+@pytest.mark.parametrize("compression", ["lz4", "zstd", "none"])
+def test_independent_reader_schema_chunks_and_times(tmp_path, compression):
+    _write(tmp_path / "c.mcap", 5000, chunk_size=16 * 1024, compression=compression)
     with open(tmp_path / "c.mcap", "rb") as f:
         reader = make_reader(f, validate_crcs=True, decoder_factories=[DecoderFactory()])
         header = reader.get_header()
         summary = reader.get_summary()
         assert header.profile == "balance-verifier"
         assert len(summary.chunk_indexes) > 5
-        assert all(c.compression == "zstd" and c.compressed_size < c.uncompressed_size
+        name = "" if compression == "none" else compression
+        assert all(c.compression == name for c in summary.chunk_indexes)
+        assert all((c.compressed_size < c.uncompressed_size) == bool(name)
                    for c in summary.chunk_indexes)
         schema = next(s for s in summary.schemas.values() if s.name == "verifier.plant")
         assert schema.encoding == "protobuf"

@@ -108,7 +108,7 @@ def test_log_holds_what_the_result_holds(loop_ssp, tmp_path):
     with open(log, "rb") as f:
         reader = make_reader(f, validate_crcs=True, decoder_factories=[DecoderFactory()])
         summary = reader.get_summary()
-        assert {c.compression for c in summary.chunk_indexes} == {"zstd"}
+        assert {c.compression for c in summary.chunk_indexes} == {"lz4"}
         zero = int(next(m for m in reader.iter_metadata() if m.name == "time")
                    .metadata["zero_ns"])
         k = 0

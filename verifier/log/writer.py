@@ -6,11 +6,13 @@ one channel per component (topic ``/plant``, ``/sensors``...), one message per c
 point holding the simulation time ``t`` [s] and every output and input of that component,
 with fixed-width field types so that every message of a channel has one byte layout
 (:mod:`verifier.log.protobuf`). A chunk of communication points is encoded at once: the
-master hands over its chunk arrays and the Message records are one NumPy structured-array
-write (:meth:`LogWriter.write_chunk`), framed into MCAP chunks by :mod:`verifier.log.mcap_file`.
+master hands over its chunk arrays and the Message records are written into a kept buffer in
+their byte layout by a few strided NumPy assignments per channel (:meth:`LogWriter.
+write_chunk`, :mod:`verifier.log.records`), framed into lz4-compressed MCAP chunks by
+:mod:`verifier.log.mcap_file`.
 Why: the earlier encoding, JSON text per message through the ``mcap`` writer's per-message
 framing, cost 40 us per 1 ms step of the closed loop - thirty times the FMUs themselves; this
-one costs a few percent of them (README, benchmark section). Foxglove, the ``mcap`` CLI and
+one about 1.5 us, half of what the loop's FMU calls cost (README, benchmark section). Foxglove, the ``mcap`` CLI and
 ``mcap-protobuf-support`` decode the messages without generated code; doubles are written as
 their IEEE bytes, so values (NaN and infinities included) read back bit-exact.
 
@@ -238,14 +240,15 @@ class LogWriter:
 
     ``chunk_size`` [bytes]: messages added one at a time (:meth:`Channel.write`, events) are
     written as a chunk when they reach it; :meth:`write_chunk` writes one chunk per call.
-    ``compression``: ``"zstd"`` (level 1: the run's messages compress about fivefold
-    anyway) or ``"none"``. ``zero``: the time zero [s since 1970 UTC, integer] the messages
-    are stamped from (default :func:`verifier.log.timezero.time_zero`).
+    ``compression``: ``"lz4"`` (the default: half the CPU of zstd level 1 for a file about
+    17 % larger, :mod:`verifier.log.mcap_file`), ``"zstd"`` (level 1) or ``"none"``.
+    ``zero``: the time zero [s since 1970 UTC, integer] the messages are stamped from
+    (default :func:`verifier.log.timezero.time_zero`).
     """
 
     def __init__(self, path: str | Path, *, chunk_size: int = 256 * 1024,
-                 compression: str = "zstd", zero: int | None = None):
-        if compression not in ("zstd", "none"):
+                 compression: str = "lz4", zero: int | None = None):
+        if compression not in ("lz4", "zstd", "none"):
             raise ValueError(f"unsupported compression {compression!r}")
         zero, rule = time_zero() if zero is None else (int(zero), "given")
         self.zero_ns = zero * 1_000_000_000
@@ -271,7 +274,7 @@ class LogWriter:
         from .. import __version__, crash
         from .mcap_file import McapFile
         crash.set_log(self.partial, self.path)   # an FMU crash renames what ran into place
-        self._file = McapFile(self._stream, "zstd" if compression == "zstd" else "")
+        self._file = McapFile(self._stream, "" if compression == "none" else compression)
         self._file.start(PROFILE, f"balance-verifier {__version__}")
         self._file.metadata(META_TIME, {
             "zero_ns": str(self.zero_ns), "zero_utc": iso_date(zero), "rule": rule,
@@ -323,42 +326,36 @@ class LogWriter:
         """Messages of communication points ``k0 .. k0+rows-1`` (t_k = t0 + k h) of every
         channel, as one MCAP chunk: ``channels`` is a list of (Channel, reals, ints, bools)
         with 2-D arrays whose rows are the points (Booleans as integers, nonzero = true).
-        In the chunk the messages are ordered by point, then by channel in list order."""
+        In the chunk the messages are ordered by point, then by channel in list order (an
+        input next to the output it copies compresses to a back-reference)."""
         if rows <= 0:
             return
         key = tuple(ch.id for ch, *_ in channels)
-        step = self._steps.get(key)
-        if step is None or len(step[0]) < rows:
-            cap = max(rows, step[0].shape[0] if step else 0)
-            offsets, off = [], 0
-            for ch, *_ in channels:
-                offsets.append(off)
-                off += ch.dtype.itemsize
-            dt = np.dtype({"names": [f"c{j}" for j in range(len(channels))],
-                           "formats": [ch.dtype for ch, *_ in channels],
-                           "offsets": offsets, "itemsize": off})
-            template = b"".join(ch.template for ch, *_ in channels)
-            buf = np.frombuffer(bytearray(template * cap), dtype=dt)
-            step = (buf, offsets)
-            self._steps[key] = step
-        buf, offsets = step
+        recs = self._steps.get(key)
+        if recs is None or recs.cap < rows:
+            from .records import ChunkRecords
+            recs = ChunkRecords([ch for ch, *_ in channels], max(rows, recs.cap if recs else 0))
+            self._steps[key] = recs
         ks = np.arange(k0, k0 + rows, dtype=np.int64)
         t = t0 + ks.astype(np.float64) * h          # as the master's t0 + k * h
         # time zero + round(t * 1e9), ties to even (as Python's round)
         ns = np.rint(t * 1e9).astype(np.uint64) + np.uint64(self.zero_ns)
-        rec = buf[:rows]
-        for j, (ch, reals, ints, bools) in enumerate(channels):
-            ch.fill(rec[f"c{j}"], ks, t, ns, reals[:rows], ints[:rows], bools[:rows])
-        size = buf.dtype.itemsize
+        data = recs.fill(ks, t, ns, [cols for _, *cols in channels])
+        if not self._pending and rows == recs.cap:
+            # the usual case: the kept message index of a full chunk, its times replaced
+            index, positions = recs.full_index(ns)
+            self._file.write_chunk(data, int(ns[0]), int(ns[-1]), index, positions,
+                                   dict.fromkeys(recs.ids, rows))
+            return
         head = b"".join(r for _, _, r in self._pending)
         indexes = self._pending_indexes()
-        base = np.arange(rows, dtype=np.uint64) * np.uint64(size) + np.uint64(len(head))
-        for (ch, *_), off in zip(channels, offsets):
-            times, offs = indexes.get(ch.id, (np.zeros(0, np.uint64), np.zeros(0, np.uint64)))
-            indexes[ch.id] = (np.concatenate([times, ns]),
-                              np.concatenate([offs, base + np.uint64(off)]))
+        base = np.arange(rows, dtype=np.uint64) * np.uint64(recs.step) + np.uint64(len(head))
+        for cid, off in zip(recs.ids, recs.offsets):
+            times, offs = indexes.get(cid, (np.zeros(0, np.uint64), np.zeros(0, np.uint64)))
+            indexes[cid] = (np.concatenate([times, ns]),
+                            np.concatenate([offs, base + np.uint64(off)]))
         self._pending, self._pending_bytes = [], 0
-        self._file.chunk(head + rec.tobytes(), indexes)
+        self._file.chunk(head + bytes(data) if head else data, indexes)
 
     def event(self, t: float, kind: str, component: str = "", message: str = "") -> None:
         """Logs an event ``kind`` of ``component`` at time ``t`` in s (also as a Foxglove log

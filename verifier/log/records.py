@@ -1,0 +1,118 @@
+"""A chunk's Message records in their byte layout, built once and refilled chunk by chunk.
+
+Per communication point the chunk holds one Message record per channel, in the channels'
+order, each with the fixed layout of its channel (:mod:`verifier.log.protobuf`: MCAP message
+header, then the protobuf fields with their tags). The constant bytes - opcode, record
+length, channel id, protobuf tags - are written once, when the buffer for a whole chunk of
+points is made; each chunk then writes only the variable parts, through NumPy views of the
+buffer that stride over the points: sequence, log_time and publish_time, ``t`` and the value
+columns. Fields of one type that follow each other at a constant distance (a double and its
+one-byte tag: 9 bytes) are one two-dimensional view, so a column block of the master's chunk
+array is one assignment: about five per channel and chunk whatever the number of fields.
+
+Why: the structured-array version before this one made one NumPy call per field, channel
+and chunk (about 1 us per 1 ms step of the closed loop, as much as everything else in the
+log apart from compression). The message index of a full chunk is kept as well: its record
+offsets are the same every chunk, only the times change.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .mcap_file import INDEX_HEAD, MESSAGE_HEADER
+
+_OP_MESSAGE_INDEX = 0x07
+_HEAD = MESSAGE_HEADER.itemsize
+
+
+def _runs(offsets: list[int]) -> list[tuple[int, int, int]]:
+    """(first index, end index, stride) of the maximal runs of ``offsets`` at a constant
+    distance (a run of one has stride 0)."""
+    runs, i, n = [], 0, len(offsets)
+    while i < n:
+        j, stride = i + 1, 0
+        if j < n:
+            stride = offsets[j] - offsets[i]
+            while j < n and offsets[j] - offsets[j - 1] == stride:
+                j += 1
+        runs.append((i, j, stride))
+        i = j
+    return runs
+
+
+class ChunkRecords:
+    """The records of up to ``cap`` points of ``channels`` (:class:`verifier.log.writer.
+    Channel`, whose fields are ordered Real, Integer, Boolean)."""
+
+    def __init__(self, channels, cap: int):
+        self.cap = cap
+        self.ids = [ch.id for ch in channels]
+        self.offsets, off = [], 0
+        for ch in channels:
+            self.offsets.append(off)
+            off += ch.dtype.itemsize
+        self.step = off
+        self.buf = bytearray(b"".join(ch.template for ch in channels) * cap)
+        self._views = [self._channel_views(ch, base) for ch, base in zip(channels, self.offsets)]
+        self._index = None
+
+    def _view(self, offset: int, dtype: str, shape: tuple, strides: tuple) -> np.ndarray:
+        return np.ndarray(shape, dtype=dtype, buffer=self.buf, offset=offset, strides=strides)
+
+    def _channel_views(self, ch, base: int):
+        head, msg = ch.dtype.fields["head"][0], ch.dtype.fields["msg"][0]
+        step, cap = self.step, self.cap
+        seq = self._view(base + head.fields["sequence"][1], "<u4", (cap,), (step,))
+        # log_time and publish_time are adjacent: one (cap, 2) view takes both
+        times = self._view(base + head.fields["log_time"][1], "<u8", (cap, 2), (step, 8))
+        t = self._view(base + _HEAD + msg.fields["t"][1], "<f8", (cap,), (step,))
+        blocks = []
+        first = 0
+        for kind, n in ((0, ch.n_real), (1, ch.n_int), (2, ch.n_bool)):
+            fmt = msg.fields[f"v{first}"][0].str if n else ""
+            offs = [msg.fields[f"v{first + j}"][1] for j in range(n)]
+            for i, j, stride in _runs(offs):
+                size = np.dtype(fmt).itemsize
+                view = self._view(base + _HEAD + offs[i], fmt, (cap, j - i),
+                                  (step, stride or size))
+                blocks.append((view, kind, i, j))
+            first += n
+        return seq, times, t, blocks
+
+    def fill(self, ks: np.ndarray, t: np.ndarray, ns: np.ndarray, arrays) -> memoryview:
+        """Write points ``ks`` (times ``t`` [s], log times ``ns``) with ``arrays``, per
+        channel (reals, ints, bools) whose first ``len(ks)`` rows are the points; returns the
+        records' bytes (valid until the next call)."""
+        rows = len(ks)
+        for (seq, times, tv, blocks), cols in zip(self._views, arrays):
+            seq[:rows] = ks
+            times[:rows] = ns[:, None]
+            tv[:rows] = t
+            for view, kind, i, j in blocks:
+                src = cols[kind][:rows, i:j]
+                view[:rows] = src != 0 if kind == 2 else src
+        return memoryview(self.buf)[:rows * self.step]
+
+    def full_index(self, ns: np.ndarray) -> tuple[bytearray, dict[int, int]]:
+        """The MessageIndex records of a full chunk (``cap`` points, its records first in the
+        chunk) with log times ``ns``, and each channel's record position in them."""
+        if self._index is None:
+            body = 16 * self.cap
+            parts, positions, views = bytearray(), {}, []
+            for cid, base in sorted(zip(self.ids, self.offsets)):
+                positions[cid] = len(parts)
+                parts += INDEX_HEAD.pack(_OP_MESSAGE_INDEX, 2 + 4 + body, cid, body)
+                pairs = np.empty((self.cap, 2), dtype="<u8")
+                pairs[:, 1] = np.arange(self.cap, dtype=np.uint64) * np.uint64(self.step) \
+                    + np.uint64(base)
+                views.append(len(parts))
+                parts += pairs.tobytes()
+            buf = bytearray(parts)
+            self._index = (buf, positions,
+                           [np.ndarray((self.cap,), "<u8", buffer=buf, offset=o, strides=(16,))
+                            for o in views])
+        buf, positions, views = self._index
+        for v in views:
+            v[:] = ns
+        return buf, positions
