@@ -27,13 +27,15 @@ def _env(**extra) -> dict:
 
 def test_a_run_imports_no_pint_design_or_plotting(tmp_path):
     """``verify simulate --no-log`` imports only what a run uses: not fmpy (the master reads
-    the model description and loads the library itself), nor the log writer or SSP writer."""
+    the model description and loads the library itself), nor the SSP or log writer, nor
+    difflib (wanted only for a misspelt name)."""
     scen = tmp_path / "s.yaml"
     scen.write_text("scenario:\n  duration: 0.2 s\n  step: 1 ms\n"
                     "  setpoint: {kind: sine, amplitude: 0.5 m, period: 15 s}\n")
     heavy = ["pint", "scipy", "control", "matplotlib", "dask", "jinja2", "fmpy", "attr",
              "verifier.design", "verifier.requirements", "verifier.report",
-             "verifier.fmubuild.builder"]
+             "verifier.fmubuild.builder", "verifier.system.ssp_write", "verifier.log.writer",
+             "difflib"]
     code = ("import sys, json\nfrom verifier.cli import main\n"
             f"rc = main(['simulate', {str(scen)!r}, '--ssp', {str(default_ssp())!r}, "
             "'--no-log'])\n"

@@ -12,7 +12,6 @@ import importlib
 import os
 import signal
 import sys
-import tempfile
 import threading
 import warnings
 
@@ -127,6 +126,8 @@ def _main(argv: list[str] | None) -> int:
         where = f"{exc.filename}: " if exc.filename else ""
         hint = ""
         if not exc.filename and exc.errno in (errno.ENOSPC, errno.EDQUOT):
+            import tempfile
+
             hint = f" (temporary files go to {tempfile.gettempdir()}; set TMPDIR elsewhere)"
         print(f"error: {where}{exc.strerror or exc}{hint}", file=sys.stderr)
         return 2

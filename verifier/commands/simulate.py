@@ -63,7 +63,7 @@ def parse_sets(items: list[str]) -> dict[str, str]:
 
 def run(args) -> int:
     """Simulates the scenario file of ``args`` and writes its MCAP log; returns the exit status."""
-    from ..master import export_scenario_ssp, simulate
+    from ..master import simulate
 
     scenario = load_scenario_file(args.scenario)
     overrides = parse_sets(args.set)
@@ -79,6 +79,8 @@ def run(args) -> int:
                       parameters=overrides, step=step, duration=duration,
                       vehicle=args.vehicle, record=False, kernel=args.kernel)
     if args.export_ssp:
+        from ..master import export_scenario_ssp
+
         export_scenario_ssp(scenario, args.export_ssp, ssp=args.ssp, parameters=overrides)
     where = f"; log {log}" if log is not None else ""
     if result.ok:

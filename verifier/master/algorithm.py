@@ -20,8 +20,6 @@ from typing import Any
 
 from ..errors import InputError
 from ..log.data import Event
-from ..log.manifest import RunManifest
-from ..log.writer import META_SIGNALS
 from ..names import did_you_mean
 from ..scenario import Scenario
 from .fmu import FMUInstance, FMUStatusError, sha256
@@ -90,6 +88,9 @@ class _Run:
 
     # -- metadata --------------------------------------------------------------------------
     def write_metadata(self, w) -> None:
+        from ..log.manifest import RunManifest   # a run without a log imports neither
+        from ..log.writer import META_SIGNALS
+
         sc = self.scenario
         hashes = {name: inst.sha256 for name, inst in self.insts.items()}
         hashes["ssp"] = sha256(self.ssp_path)

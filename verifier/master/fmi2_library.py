@@ -93,13 +93,13 @@ class Fmi2Library:
         path = os.path.join(lib_dir, model_identifier + SHARED_LIBRARY_EXTENSION)
         if not os.path.isfile(path):
             raise OSError(f"cannot find shared library {path}")
-        # some libraries resolve their own dependencies relative to the working folder
-        here = os.getcwd()
-        os.chdir(lib_dir)
-        try:
+        if sys.platform.startswith("win"):
+            # a DLL's own dependencies next to it (fmpy changes the working folder for
+            # this, which is process-wide and races with other threads)
+            with os.add_dll_directory(lib_dir):
+                self.dll = ctypes.CDLL(path)
+        else:   # the dynamic loader finds them through the library's own RPATH
             self.dll = ctypes.CDLL(path)
-        finally:
-            os.chdir(here)
         for name, (argtypes, restype) in SIGNATURES.items():
             try:
                 f = getattr(self.dll, name)

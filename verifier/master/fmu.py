@@ -18,7 +18,7 @@ from pathlib import Path
 
 from .. import crash
 from ..errors import InputError, ToolError
-from ..system.fmu_description import DescriptionError, describe, sha256
+from ..system.fmu_description import DescriptionError, hash_and_describe, sha256
 from ..system.variables import VariableRecord
 from .fmi2_library import (PLATFORM, CallbackFunctions, Fmi2Library, LoggerType,
                            add_logger_proxy, extract, fmi2CoSimulation, memory_callbacks)
@@ -74,9 +74,8 @@ class FMUInstance:
         self.path = Path(fmu_path)
         self.where = where
         label = f"{where}: component '{name}'" if where else f"component '{name}'"
-        self.sha256 = sha256(self.path)
         try:
-            md = describe(self.path, self.sha256)
+            self.sha256, md = hash_and_describe(self.path)
         except (DescriptionError, OSError) as exc:
             raise InputError(f"{label}: cannot read {self.path.name}: {exc}") from None
         if md.fmiVersion != "2.0":

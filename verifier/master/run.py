@@ -14,7 +14,6 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import InputError
-from ..log.writer import LogWriter
 from ..scenario import Scenario, load_scenario_file, override_value
 from ..system.closed_loop import default_ssp, model_parameters, run_model_values
 from ..system.closed_loop import stop_outputs as closed_loop_stop_outputs
@@ -199,6 +198,8 @@ def _observers(recorder, log, observers) -> list:
     """The run's observers: the log writer first, then the recorder, then the caller's."""
     attached = ([recorder] if recorder else []) + list(observers or ())
     if log is not None:
+        from ..log.writer import LogWriter   # a run without a log does not import it
+
         attached.insert(0, LogObserver(LogWriter(log)))
     return attached
 

@@ -21,7 +21,6 @@ from ..fmubuild.models import MODELS
 from ..names import did_you_mean
 from .default_system import SSP_NAME, build_into, cached_ssp
 from .model import Component, Connection, Connector, Parameter, SystemStructure, Unit
-from .ssp_write import write_ssp
 from .variables import (BASE_UNITS, read_model_description, read_variables, unit_definitions,
                         variable_records)
 
@@ -207,6 +206,8 @@ def export_ssp(fmus: dict[str, Path], out_path: str | Path,
     structure.start_time, structure.stop_time = start_time, stop_time
     if parameters:
         add_parameters(structure, parameters)
+    from .ssp_write import write_ssp   # not on a run's path: writing SSPs only
+
     return write_ssp(structure, out_path)
 
 
@@ -240,7 +241,7 @@ def default_ssp(build_dir: str | Path | None = None) -> Path:
     sources in every process, built atomically). ``build_dir``: build into that folder
     instead (once per process)."""
     if build_dir is None:
-        from ..fmubuild.builder import FMUS_DIR
+        from ..fmubuild.models import FMUS_DIR   # not the builder: a run builds nothing
         for candidate in (Path("fmus/build") / SSP_NAME, FMUS_DIR / "build" / SSP_NAME):
             if candidate.is_file():
                 return candidate.resolve()  # workers may run in another folder

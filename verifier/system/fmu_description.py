@@ -25,6 +25,7 @@ read is changed afterwards.
 from __future__ import annotations
 
 import hashlib
+import io
 import threading
 import zipfile
 from pathlib import Path
@@ -32,7 +33,7 @@ from pathlib import Path
 from .variables import BASE_UNITS, UnitDefinition, VariableRecord
 
 __all__ = ["CoSimulation", "DescriptionError", "ModelDescription", "Unknown", "describe",
-           "parse_description", "sha256"]
+           "hash_and_describe", "parse_description", "sha256"]
 
 #: FMU file SHA-256 -> its ModelDescription (least recently read dropped beyond the bound)
 _BY_HASH: dict[str, "ModelDescription"] = {}
@@ -50,6 +51,7 @@ _INITIAL = {
                    "independent": None},
 }
 _TYPES = ("Real", "Integer", "Boolean", "String", "Enumeration")
+_NO_TYPE: dict = {}   #: the type attributes of a variable without declaredType
 #: the CoSimulation attributes read, with their FMI 2.0 defaults
 _CS_FLAGS = ("needsExecutionTool", "canHandleVariableCommunicationStepSize",
              "canInterpolateInputs", "canRunAsynchronuously",
@@ -120,14 +122,26 @@ def describe(path: str | Path, digest: str | None = None) -> ModelDescription:
     path = Path(path)
     if path.is_dir():
         return _read_folder(path)
-    key = digest or sha256(path)
+    return _kept(digest or sha256(path), lambda: _read_zip(path))
+
+
+def hash_and_describe(path: str | Path) -> tuple[str, ModelDescription]:
+    """(SHA-256, description) of the FMU file at ``path``, its bytes read once (the master
+    needs both). Raises :class:`DescriptionError` or OSError."""
+    data = Path(path).read_bytes()
+    digest = hashlib.sha256(data).hexdigest()
+    return digest, _kept(digest, lambda: _read_zip(io.BytesIO(data)))
+
+
+def _kept(digest: str, read) -> ModelDescription:
+    """The kept description of the FMU of SHA-256 ``digest``, else ``read()`` kept."""
     with _LOCK:
-        known = _BY_HASH.get(key)
+        known = _BY_HASH.get(digest)
     if known is not None:
         return known
-    md = _read_zip(path)
+    md = read()
     with _LOCK:
-        _BY_HASH[key] = md
+        _BY_HASH[digest] = md
         while len(_BY_HASH) > _MAX_KEPT:
             del _BY_HASH[next(iter(_BY_HASH))]
     return md
@@ -144,7 +158,7 @@ def _read_folder(path: Path) -> ModelDescription:
     return parse_description(data, names)
 
 
-def _read_zip(path: Path) -> ModelDescription:
+def _read_zip(path) -> ModelDescription:
     try:
         with zipfile.ZipFile(path) as z:
             names = z.namelist()
@@ -183,8 +197,8 @@ def parse_description(data: bytes, names=()) -> ModelDescription:
                              if n.startswith("binaries/") and n.count("/") == 2
                              and not n.endswith("/"))
     md.units = _units(root)
-    types = {t.get("name"): t[0] for t in root.iterfind("TypeDefinitions/SimpleType")
-             if len(t)}
+    types = {t.get("name"): dict(t[0].attrib)
+             for t in root.iterfind("TypeDefinitions/SimpleType") if len(t)}
     mv = root.find("ModelVariables")
     for sv in (mv if mv is not None else ()):
         if sv.tag != "ScalarVariable" or sv.get("name") is None:
@@ -213,27 +227,22 @@ def _units(root) -> dict[str, UnitDefinition]:
 
 def _record(sv, types: dict, units: dict) -> VariableRecord:
     """The record of ``<ScalarVariable>`` ``sv``: its own attributes first, then those of
-    its declared type."""
-    name = sv.get("name")
+    its declared type (``types``: name -> the attributes of its type element)."""
+    a = dict(sv.attrib)
+    name = a.get("name")
     value = next((c for c in sv if c.tag in _TYPES), None)
     if value is None:
         raise DescriptionError(f"variable '{name}' (line {sv.sourceline}) has no type element")
-    declared = value.get("declaredType")
-    dt = types.get(declared) if declared is not None else None
-    if declared is not None and dt is None:
+    own = dict(value.attrib)
+    declared = own.get("declaredType")
+    dt = types.get(declared, None) if declared is not None else _NO_TYPE
+    if dt is None:
         raise DescriptionError(f"variable '{name}' (line {sv.sourceline}) has declaredType="
                                f"'{declared}', which is not defined")
     t = value.tag
-
-    def attr(key):
-        own = value.get(key)
-        if own not in (None, ""):
-            return own
-        return dt.get(key) if dt is not None else None
-
-    causality = sv.get("causality", "local")
-    variability = sv.get("variability") or "continuous"
-    initial = sv.get("initial")
+    causality = a.get("causality", "local")
+    variability = a.get("variability") or "continuous"
+    initial = a.get("initial")
     if initial is None:
         try:
             initial = _INITIAL[variability][causality]
@@ -241,24 +250,25 @@ def _record(sv, types: dict, units: dict) -> VariableRecord:
             raise DescriptionError(
                 f"variable '{name}' (line {sv.sourceline}) has an illegal combination of "
                 f"causality='{causality}' and variability='{variability}'") from None
-    real = t == "Real"
-    bounded = t in ("Real", "Integer", "Enumeration")
-    unit = attr("unit") if real else None
     try:
-        vr = int(sv.get("valueReference"))
+        vr = int(a.get("valueReference"))
     except (TypeError, ValueError):
         raise DescriptionError(f"variable '{name}' (line {sv.sourceline}): valueReference "
-                               f"{sv.get('valueReference')!r} is not a number") from None
+                               f"{a.get('valueReference')!r} is not a number") from None
+    # an empty attribute of the variable counts as not given: the type's applies
+    real = t == "Real"
+    if t in ("Real", "Integer", "Enumeration"):
+        lo, hi = own.get("min") or dt.get("min"), own.get("max") or dt.get("max")
+    else:
+        lo, hi = dt.get("min"), dt.get("max")
+    unit = (own.get("unit") or dt.get("unit")) if real else None
     return VariableRecord(
-        name=name, valueReference=vr, type=t, causality=causality, variability=variability,
-        initial=initial, unit=unit, display_unit=attr("displayUnit") if real else None,
-        min=_number(attr("min")) if bounded else _number(dt.get("min") if dt is not None
-                                                         else None),
-        max=_number(attr("max")) if bounded else _number(dt.get("max") if dt is not None
-                                                         else None),
-        nominal=_number(attr("nominal")) if real else None,
-        start=value.get("start"), description=sv.get("description"),
-        declared_type=declared, unit_definition=units.get(unit) if unit else None)
+        name, vr, t, causality, variability, initial, unit,
+        (own.get("displayUnit") or dt.get("displayUnit")) if real else None,
+        _number(lo), _number(hi),
+        _number(own.get("nominal") or dt.get("nominal")) if real else None,
+        own.get("start"), a.get("description"), declared,
+        units.get(unit) if unit else None)
 
 
 def _unknown(u, variables: list) -> Unknown:
