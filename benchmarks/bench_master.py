@@ -31,8 +31,10 @@ round 2...), so a change in machine load hits every configuration alike:
 The package's byte code is compiled first (as installing it does), for this version and the
 baseline alike.
 
-then the issue's targets next to the measured ratios, and the peak memory of ``verify
-simulate --log`` for ``--duration`` and ten times as long (it must not grow).
+then the issue's targets next to the measured ratios, the CPU and compression ratio of the
+log's chunk compression against the others on the log's own records (``log_compression.py``),
+and the peak memory of ``verify simulate --log`` for ``--duration`` and ten times as long (it
+must not grow).
 """
 
 from __future__ import annotations
@@ -103,7 +105,10 @@ def one(config: dict) -> dict:
     if kind == "inprocess":
         r = simulate(config["scenario"], ssp=config["ssp"], log=config.get("log"),
                      record=False, kernel=config["kernel"])
-        return {"cpu": r.loop_cpu, "steps": r.steps, "status": r.status}
+        out = {"cpu": r.loop_cpu, "steps": r.steps, "status": r.status}
+        if config.get("log"):
+            out["log_bytes"] = Path(config["log"]).stat().st_size
+        return out
     if kind == "plan":
         return dump_plan(config)
     if kind == "cli":
@@ -375,7 +380,8 @@ def main() -> int:
         def run():
             r = _sub({"kind": "inprocess", "scenario": str(scen_path), "ssp": ssp,
                       "log": log if logged else None, "kernel": kernel})
-            return r["cpu"], r["status"]
+            size = f", log {r['log_bytes'] / 2 ** 20:.2f} MiB" if "log_bytes" in r else ""
+            return r["cpu"], f"{r['status']}{size}"
         return run
 
     configs = [
@@ -447,6 +453,8 @@ def main() -> int:
     for name, value, goal in targets:
         print(f"| {name} | {value:.2f} | {goal} |")
     print()
+    from log_compression import compression_table   # benchmarks/, beside this file
+    compression_table(log, steps, args.repeat)
     print("verify simulate --log: peak memory against run length")
     for factor in (1, 10):
         dur = args.duration * factor

@@ -7,11 +7,11 @@ than the whole simulation step. The run log's messages have one fixed byte layou
 (:mod:`verifier.log.records`), and this module only adds what MCAP puts around them: the
 Chunk record (compressed, CRC of the uncompressed records), one MessageIndex per channel and
 chunk, and at the end the summary (schemas, channels, statistics, chunk and metadata
-indexes, summary offsets) and the footer with its CRC. The Chunk and MessageIndex records
-are packed here (their fixed fields with ``struct``, the bodies written as they are: the
-``mcap`` package's record classes copy a chunk's data twice); every other record is
-serialised by the ``mcap`` package's record classes. The file is checked against the
-``mcap`` reader with CRC validation in ``tests/test_log_mcap.py``.
+indexes, summary offsets) and the footer with its CRC. The records are serialised by
+:mod:`verifier.log.mcap_records` (checked byte for byte against the ``mcap`` package's record
+classes); a chunk's compressed data is written as it is, not copied into a record first. The
+files are checked against the ``mcap`` reader with CRC validation in
+``tests/test_log_mcap.py``.
 
 Chunk compression: ``lz4`` (an LZ4 frame, as the ``mcap`` package writes it), ``zstd`` or
 none (``""``), all three read by Foxglove and the ``mcap`` readers. Measured on the closed
@@ -27,10 +27,8 @@ import struct
 import zlib
 
 import numpy as np
-from mcap.data_stream import RecordBuilder
-from mcap.opcode import Opcode
-from mcap.records import (Channel, ChunkIndex, DataEnd, Footer, Header, Metadata,
-                          MetadataIndex, Schema, Statistics, SummaryOffset)
+
+from . import mcap_records as rec
 
 MAGIC = b"\x89MCAP0\r\n"
 #: Message record header: opcode u8, record length u64, channel id u16, sequence u32,
@@ -49,7 +47,7 @@ COMPRESSIONS = ("lz4", "zstd", "")
 
 def message_record(channel: int, sequence: int, log_time: int, data: bytes) -> bytes:
     """One Message record (for the few messages not built in bulk, such as events)."""
-    return _MSG_HEAD.pack(Opcode.MESSAGE, 22 + len(data), channel, sequence, log_time,
+    return _MSG_HEAD.pack(rec.MESSAGE, 22 + len(data), channel, sequence, log_time,
                           log_time) + data
 
 
@@ -63,7 +61,7 @@ def message_indexes(indexes: dict[int, tuple[np.ndarray, np.ndarray]]) -> tuple[
         pairs[:, 0] = times
         pairs[:, 1] = offs
         body = pairs.tobytes()
-        head = INDEX_HEAD.pack(Opcode.MESSAGE_INDEX, 2 + 4 + len(body), cid, len(body))
+        head = INDEX_HEAD.pack(rec.MESSAGE_INDEX, 2 + 4 + len(body), cid, len(body))
         offsets[cid] = pos
         parts += [head, body]
         pos += len(head) + len(body)
@@ -93,14 +91,13 @@ class McapFile:
         self._compression = compression
         self._compress = compressor(compression, level)
         self._pos = 0
-        self._schemas: list[Schema] = []
-        self._channels: list[Channel] = []
-        self._chunk_indexes: list[ChunkIndex] = []
-        self._metadata_indexes: list[MetadataIndex] = []
-        self._stats = Statistics(message_count=0, schema_count=0, channel_count=0,
-                                 attachment_count=0, metadata_count=0, chunk_count=0,
-                                 message_start_time=0, message_end_time=0,
-                                 channel_message_counts={})
+        self._schemas: list[bytes] = []            #: records, repeated in the summary
+        self._channels: list[bytes] = []
+        self._chunk_indexes: list[bytes] = []
+        self._metadata_indexes: list[bytes] = []
+        self._counts: dict[int, int] = {}          #: channel id -> messages
+        self._chunks = 0
+        self._times: tuple[int, int] | None = None   #: first and last message time
 
     @property
     def position(self) -> int:
@@ -110,43 +107,36 @@ class McapFile:
         self._stream.write(data)
         self._pos += len(data)
 
-    def _record(self, record) -> bytes:
-        b = RecordBuilder()
-        record.write(b)
-        return b.end()
-
     def start(self, profile: str, library: str) -> None:
         """Writes the MCAP magic and the header record (``profile``, ``library``)."""
         self._out(MAGIC)
-        self._out(self._record(Header(profile=profile, library=library)))
+        self._out(rec.header(profile, library))
 
     def schema(self, name: str, encoding: str, data: bytes) -> int:
         """Writes a schema record; returns its id (from 1)."""
-        s = Schema(id=len(self._schemas) + 1, name=name, encoding=encoding, data=data)
-        self._schemas.append(s)
-        self._out(self._record(s))
-        return s.id
+        sid = len(self._schemas) + 1
+        self._schemas.append(rec.schema(sid, name, encoding, data))
+        self._out(self._schemas[-1])
+        return sid
 
     def channel(self, topic: str, message_encoding: str, schema_id: int,
                 metadata: dict[str, str]) -> int:
         """Writes a channel record on ``topic`` with the schema ``schema_id``; returns its id
         (from 1)."""
-        c = Channel(id=len(self._channels) + 1, topic=topic,
-                    message_encoding=message_encoding, schema_id=schema_id,
-                    metadata=dict(metadata))
-        self._channels.append(c)
-        self._stats.channel_message_counts[c.id] = 0
-        self._out(self._record(c))
-        return c.id
+        cid = len(self._channels) + 1
+        self._channels.append(rec.channel(cid, schema_id, topic, message_encoding,
+                                          dict(metadata)))
+        self._counts[cid] = 0
+        self._out(self._channels[-1])
+        return cid
 
     def metadata(self, name: str, data: dict[str, str]) -> None:
         """Writes a metadata record ``name`` with string ``data`` and indexes it for the
         summary."""
         offset = self._pos
-        rec = self._record(Metadata(name=name, metadata=data))
-        self._out(rec)
-        self._metadata_indexes.append(MetadataIndex(offset=offset, length=len(rec), name=name))
-        self._stats.metadata_count += 1
+        record = rec.metadata(name, data)
+        self._out(record)
+        self._metadata_indexes.append(rec.metadata_index(offset, len(record), name))
 
     def chunk(self, records, indexes: dict[int, tuple[np.ndarray, np.ndarray]]) -> None:
         """Write one chunk holding the Message ``records`` (bytes-like). ``indexes``: channel
@@ -170,7 +160,7 @@ class McapFile:
         raw = memoryview(records).cast("B")
         data = self._compress(raw) if self._compress is not None else raw
         comp = self._compression.encode()
-        head = _CHUNK_HEAD.pack(Opcode.CHUNK, 8 + 8 + 8 + 4 + 4 + len(comp) + 8 + len(data),
+        head = _CHUNK_HEAD.pack(rec.CHUNK, 8 + 8 + 8 + 4 + 4 + len(comp) + 8 + len(data),
                                 start, end, len(raw), zlib.crc32(raw), len(comp))
         chunk_offset = self._pos
         self._out(head + comp + _U64.pack(len(data)))
@@ -179,22 +169,14 @@ class McapFile:
         index_offset = self._pos
         self._out(index)
         for cid, n in counts.items():
-            self._stats.channel_message_counts[cid] += n
-        self._chunk_indexes.append(ChunkIndex(
-            message_start_time=start, message_end_time=end, chunk_start_offset=chunk_offset,
-            chunk_length=chunk_length,
-            message_index_offsets={cid: index_offset + o
-                                   for cid, o in sorted(index_offsets.items())},
-            message_index_length=len(index), compression=self._compression,
-            compressed_size=len(data), uncompressed_size=len(raw)))
-        st = self._stats
-        if st.message_count == 0:
-            st.message_start_time, st.message_end_time = start, end
-        else:
-            st.message_start_time = min(st.message_start_time, start)
-            st.message_end_time = max(st.message_end_time, end)
-        st.message_count += sum(counts.values())
-        st.chunk_count += 1
+            self._counts[cid] += n
+        self._chunk_indexes.append(rec.chunk_index(
+            start, end, chunk_offset, chunk_length,
+            {cid: index_offset + o for cid, o in sorted(index_offsets.items())}, len(index),
+            self._compression, len(data), len(raw)))
+        self._chunks += 1
+        t = self._times
+        self._times = (start, end) if t is None else (min(t[0], start), max(t[1], end))
 
     def finish(self) -> None:
         """Writes the data end, the summary (schemas, channels, statistics, indexes), its offsets
@@ -202,35 +184,30 @@ class McapFile:
         # no data-section CRC (0 = not computed, as the mcap writer's default): it would
         # cover the wallclock record, so reruns would differ outside it; chunks and the
         # summary carry their own CRCs
-        self._out(self._record(DataEnd(data_section_crc=0)))
+        self._out(rec.data_end(0))
         summary_start = self._pos
         body = bytearray()
-        offsets: list[SummaryOffset] = []
-
-        def group(opcode, records):
-            if not records:
-                return
-            start = summary_start + len(body)
-            for r in records:
-                body.extend(self._record(r))
-            offsets.append(SummaryOffset(group_opcode=opcode, group_start=start,
-                                         group_length=summary_start + len(body) - start))
-
-        self._stats.schema_count = len(self._schemas)
-        self._stats.channel_count = len(self._channels)
-        group(Opcode.SCHEMA, self._schemas)
-        group(Opcode.CHANNEL, self._channels)
-        group(Opcode.STATISTICS, [self._stats])
-        group(Opcode.CHUNK_INDEX, self._chunk_indexes)
-        group(Opcode.METADATA_INDEX, self._metadata_indexes)
+        offsets: list[bytes] = []
+        start, end = self._times or (0, 0)
+        stats = rec.statistics(sum(self._counts.values()), len(self._schemas),
+                               len(self._channels), 0, len(self._metadata_indexes),
+                               self._chunks, start, end, self._counts)
+        for opcode, records in ((rec.SCHEMA, self._schemas), (rec.CHANNEL, self._channels),
+                                (rec.STATISTICS, [stats]),
+                                (rec.CHUNK_INDEX, self._chunk_indexes),
+                                (rec.METADATA_INDEX, self._metadata_indexes)):
+            if records:
+                group = summary_start + len(body)
+                for r in records:
+                    body += r
+                offsets.append(rec.summary_offset(opcode, group,
+                                                  summary_start + len(body) - group))
         offset_start = summary_start + len(body)
         for o in offsets:
-            body.extend(self._record(o))
-        crc = zlib.crc32(bytes(body))
-        crc = zlib.crc32(struct.pack("<BQQQ", Opcode.FOOTER, 20, summary_start, offset_start),
-                         crc)
+            body += o
+        # the summary CRC covers the summary and the footer up to the CRC itself
+        footer = rec.footer(summary_start, offset_start, 0)
+        crc = zlib.crc32(footer[:-4], zlib.crc32(body))
         self._stream.write(bytes(body))
-        self._stream.write(self._record(Footer(summary_start=summary_start,
-                                               summary_offset_start=offset_start,
-                                               summary_crc=crc)))
+        self._stream.write(rec.footer(summary_start, offset_start, crc))
         self._stream.write(MAGIC)

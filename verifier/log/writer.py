@@ -66,8 +66,8 @@ from ..errors import ToolError
 from .protobuf import file_descriptor_set, payload_dtype, proto_names
 from .timezero import iso_date, time_zero
 
-# verifier.log.mcap_file (and the mcap package) is imported where a log is written: the
-# master imports this module for its record names, and a run without a log needs neither
+# verifier.log.mcap_file (and lz4) is imported where a log is written: the master imports
+# this module for its record names, and a run without a log needs neither
 
 #: metadata record names
 META_RUN = "run"
