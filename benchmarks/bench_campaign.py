@@ -26,9 +26,16 @@ A round is timed inside its process. Measures, each over the same ``--samples`` 
 * CPU time [s] (each process's own CPU clock, ``time.process_time``, user + system of all
   its threads): of the configuration's process (for a cluster: the client, the scheduler
   and the nannies) plus its worker processes (read there through ``Client.run``), so the
-  executor's own work is counted wherever it runs. The executor's overhead per sample is (1 worker - direct) / N in
-  CPU time, as a share of the direct CPU time of a sample (target <= 5 % for 30 s runs).
-  An idle cluster's own cost (its ticks and heartbeats, CPU per second) is printed too.
+  executor's own work is counted wherever it runs. The executor's overhead per sample is
+  (1 worker - direct) / N in CPU time, as a share of the direct CPU time of a sample
+  (target <= 5 % for 30 s runs): the median over the rounds of each round's pair (the two
+  ran one after the other, so their difference carries less of the machine's drifting load
+  than the difference of two medians taken at other moments; that one is printed too).
+  It is split in two: the samples' own work (every configuration runs :func:`timed_task`,
+  ``run_task`` on its thread's CPU clock: in the worker's task thread against the direct
+  loop) and everything else (client, scheduler, nanny, the worker's other threads, the
+  tasks and results). Each round's pair is printed with its two parts. An idle cluster's
+  own cost (its ticks and heartbeats, CPU per second) is printed too.
 
 It also prints where a direct sample's CPU goes: the master's stepping loop (with the
 recorder's chunk copies), the rest of ``simulate()`` (the kept FMU instances reset, the
@@ -116,18 +123,41 @@ def _tasks(duration: float, samples: int, folder: Path):
                 for i, v in enumerate(rf.campaign.sample_values(samples))]
 
 
+#: CPU seconds [s] of this process's run_task calls, on the calling thread's clock: the
+#: work itself, so a configuration's CPU splits into the samples' work and the rest
+_WORK = [0.0]
+
+
+def timed_task(task):
+    """``run_task(task)``, its thread's CPU time added to :data:`_WORK` (direct and on the
+    workers alike: every configuration runs this same function on the same tasks)."""
+    from verifier.requirements.tasks import run_task
+    c0 = time.thread_time()
+    try:
+        return run_task(task)
+    finally:
+        _WORK[0] += time.thread_time() - c0
+
+
+def _work() -> float:
+    return _WORK[0]
+
+
 def serve(name: str, duration: float, samples: int, folder: str, conn) -> None:
     """One configuration in its own process: set up and warm up, then time a round of the
-    samples for each ``"round"`` received, ``(wall s, CPU s)`` sent back; ``"idle"``: the
-    CPU per second of the process and its workers over 2 s of doing nothing."""
-    from verifier.requirements.tasks import run_task
+    samples for each ``"round"`` received, ``(wall s, CPU s, work CPU s)`` sent back
+    (``"idle"``: 2 s of doing nothing), where the work is the samples' run_task calls on
+    their threads' clocks (:func:`timed_task`)."""
+    # by reference (a worker imports this module; spawn hands it this process's sys.path),
+    # not this process's __main__
+    from bench_campaign import _work, timed_task
     _, tasks = _tasks(duration, samples, Path(folder))
     owned = []
-    cpu = time.process_time
+    cpu, work = time.process_time, _work
     if name == "direct":
         def batch():
             for t in tasks:
-                run_task(t)
+                timed_task(t)
     else:
         from verifier.executor import Executor, local_cluster
         cluster = local_cluster(int(name.split()[0]))
@@ -139,20 +169,24 @@ def serve(name: str, duration: float, samples: int, folder: str, conn) -> None:
             # in the workers by the client: the cost of that read is counted, once
             return time.process_time() + sum(ex.client().run(time.process_time).values())
 
+        def work():
+            return sum(ex.client().run(_work).values())
+
         def batch():
-            ex.map(run_task, tasks)
+            ex.map(timed_task, tasks)
     batch()                       # the untimed round: file bound, FMUs loaded everywhere
     time.sleep(1.0)               # the start-up's last messages
     conn.send("ready")
     try:
         while (cmd := conn.recv()) != "stop":
-            c0, t0 = cpu(), time.perf_counter()
+            w0, c0, t0 = work(), cpu(), time.perf_counter()
             if cmd == "idle":
                 time.sleep(2.0)
             else:
                 batch()
             wall = time.perf_counter() - t0
-            conn.send((wall, cpu() - c0))
+            c1 = cpu()
+            conn.send((wall, c1 - c0, work() - w0))
     finally:
         for thing in owned:
             thing.close()
@@ -202,6 +236,7 @@ def main(argv=None) -> int:
     peers = {}
     cpu = {k: [] for k in CONFIGS}
     wall = {k: [] for k in CONFIGS}
+    work = {k: [] for k in CONFIGS}
     loads, ceilings, burners = [], [], []
     try:
         for _ in range(2):
@@ -220,14 +255,15 @@ def main(argv=None) -> int:
         idle = {}
         for name in CONFIGS[1:]:
             peers[name][1].send("idle")
-            w, c = peers[name][1].recv()
+            w, c, _ = peers[name][1].recv()
             idle[name] = c / w
         for r in range(args.repeat):
             for name in (CONFIGS if r % 2 == 0 else CONFIGS[::-1]):
                 peers[name][1].send("round")
-                w, c = peers[name][1].recv()
+                w, c, u = peers[name][1].recv()
                 wall[name].append(w)
                 cpu[name].append(c)
+                work[name].append(u)
             loads.append(os.getloadavg()[0])
             ceilings.append(ceiling([conn for _, conn in burners]))
     finally:
@@ -244,11 +280,11 @@ def main(argv=None) -> int:
         shutil.rmtree(tmp, ignore_errors=True)
     split["idle"] = idle
     split["ceiling"] = ceilings
-    report(args, cpu, wall, loads, split)
+    report(args, cpu, wall, work, loads, split)
     return 0
 
 
-def report(args, cpu, wall, loads, split) -> None:
+def report(args, cpu, wall, work, loads, split) -> None:
     """Print the table and the target figures."""
     n = args.samples
     mc = {k: statistics.median(v) for k, v in cpu.items()}
@@ -278,11 +314,31 @@ def report(args, cpu, wall, loads, split) -> None:
           f"the machine's ceiling now (two CPU-bound processes against one, after each "
           f"round): {statistics.median(split['ceiling']):.2f}x "
           f"({', '.join(f'{x:.2f}' for x in split['ceiling'])})")
-    overhead = (mc["1 worker"] - mc["direct"]) / n
-    share = overhead / (mc["direct"] / n)
-    print(f"  executor overhead per sample (CPU, 1 worker - direct): {overhead * 1e3:+.1f} ms "
-          f"= {share * 100:+.1f} % of a direct sample's CPU time (target <= 5 % for 30 s "
-          f"runs); 2 workers - direct: {(mc['2 workers'] - mc['direct']) / n * 1e3:+.1f} ms")
+    # per round: the two configurations ran one after the other (the order alternates), so
+    # the difference of a round's pair carries less of the load's drift than the difference
+    # of the two medians, each taken at other moments
+    def paired(of, a="1 worker", b="direct"):
+        return statistics.median((x - y) / n for x, y in zip(of(a), of(b)))
+
+    overhead = paired(lambda k: cpu[k])
+    per = mc["direct"] / n
+    print(f"  executor overhead per sample (CPU, 1 worker - direct, median of the rounds' "
+          f"pairs): {overhead * 1e3:+.1f} ms = {overhead / per * 100:+.1f} % of a direct "
+          f"sample's CPU time (target <= 5 % for 30 s runs); difference of the medians: "
+          f"{(mc['1 worker'] - mc['direct']) / n * 1e3:+.1f} ms; 2 workers - direct: "
+          f"{paired(lambda k: cpu[k], '2 workers') * 1e3:+.1f} ms")
+    same = paired(lambda k: work[k])
+    rest = paired(lambda k: [c - u for c, u in zip(cpu[k], work[k])])
+    print(f"  of which (medians of the pairs): the samples' run_task calls on their thread's "
+          f"clock, in the worker's task thread against the direct loop: {same * 1e3:+.1f} ms "
+          f"({statistics.median(work['direct']) / n * 1e3:.1f} ms direct); everything else "
+          f"(client, scheduler, nanny, the worker's other threads, tasks and results): "
+          f"{rest * 1e3:+.1f} ms")
+    rounds = zip(cpu["1 worker"], cpu["direct"], work["1 worker"], work["direct"])
+    print("  each round's pair (overhead = samples' work + everything else), ms per sample: "
+          + ", ".join(f"{(c1 - cd) / n * 1e3:+.1f} = {(u1 - ud) / n * 1e3:+.1f} "
+                      f"{((c1 - u1) - (cd - ud)) / n * 1e3:+.1f}"
+                      for c1, cd, u1, ud in rounds))
 
 
 if __name__ == "__main__":
