@@ -38,7 +38,7 @@ A round is timed inside its process. Measures, each over the same ``--samples`` 
   own cost (its ticks and heartbeats, CPU per second) is printed too.
 
 It also prints where a direct sample's CPU goes: the master's stepping loop (with the
-recorder's chunk copies), the rest of ``simulate()`` (the kept FMU instances reset, the
+watcher's chunk copies of the requirements' signals), the rest of ``simulate()`` (the kept FMU instances reset, the
 parameters of the sample's vehicle, the plan, initialization), and the sample's other work
 (scenario and vehicle of the sample, requirement evaluation).
 """
@@ -88,7 +88,9 @@ CONFIGS = ("direct", "1 worker", "2 workers")
 
 def breakdown(rf, tasks) -> dict[str, float]:
     """Median CPU seconds per direct sample: loop, rest of simulate(), rest of the sample."""
+    from verifier.master.observers import StopWhenDecided
     from verifier.master.pool import reusing
+    from verifier.requirements.early_stop import judge_for
     from verifier.requirements.single_run import simulate_scenario
     from verifier.requirements.tasks import run_task
     loop, sim, whole = [], [], []
@@ -96,9 +98,12 @@ def breakdown(rf, tasks) -> dict[str, float]:
         models = {k: v for k, v in t.values.items() if k.startswith(("vehicle.", "design."))}
         fields = {k: v for k, v in t.values.items() if k not in models}
         scenario = rf.scenario_with(fields) if fields else rf.scenario
+        judge = judge_for(rf, scenario, None, t.early_stop)
         c0 = time.process_time()
-        with reusing():   # as run_task runs it: the kept FMU instances, reset
-            run = simulate_scenario(rf, scenario, None, t.ssp, varied=models)
+        with reusing():   # as run_task runs it: the kept FMU instances, reset, the
+            # requirements' signals watched and nothing else recorded
+            run = simulate_scenario(rf, scenario, None, t.ssp, varied=models, record=False,
+                                    observers=[StopWhenDecided(judge.signals, judge)])
         sim.append(time.process_time() - c0)
         loop.append(run.loop_cpu)
         c0 = time.process_time()

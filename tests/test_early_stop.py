@@ -210,3 +210,19 @@ def test_results_do_not_depend_on_the_number_of_workers(tmp_path, monkeypatch):
             "early at t = 2.048 s ... 2.048 s: every verdict decided")
     assert said in (out / "report.md").read_text()
     assert said in (out / "index.html").read_text()
+
+
+def test_a_run_that_falls_reports_what_the_recorded_run_reports():
+    # only evaluated, the run records nothing but the requirements' signals (record=False):
+    # a run that ends when the robot falls must report the end, verdicts and margins of the
+    # same run with every signal recorded (early stop off)
+    text = HEAD + SCENARIO.replace("theta: 10 deg", "theta: 40 deg") + VIOLATED_REQS
+    rf = requirement_file_from_text(text, "fall.yaml")
+    rf = rf.bind(catalog_for(rf))
+    watched, recorded = _run(rf, "final"), _run(rf, "off")
+    full = simulate(rf.scenario).signals
+    assert full["plant.fallen"].values.any()          # it does fall
+    assert watched.status == recorded.status
+    assert watched.end_time == recorded.end_time == float(full["plant.theta"].t[-1])
+    assert [(r.id, r.passed, r.margin, r.worst_time, r.message) for r in watched.results] == \
+        [(r.id, r.passed, r.margin, r.worst_time, r.message) for r in recorded.results]

@@ -143,6 +143,7 @@ class StopWhenDecided(Observer):
         self.names, self.judge, self.reason = list(names), judge, reason
         self.columns: dict[str, tuple] = {}
         self.data: dict[str, np.ndarray] = {}
+        self.t, self.k = None, 0
 
     def started(self, run) -> None:
         """Finds each signal's chunk column and preallocates its ``run.n + 1`` points."""
@@ -161,15 +162,20 @@ class StopWhenDecided(Observer):
 
     def chunk(self, run, k0: int, rows: int) -> None:
         """Copies the chunk's points of the watched signals and asks the judge."""
-        from ..log.data import Signal
         for name, (p, typ, c, _) in self.columns.items():
             self.data[name][k0:k0 + rows] = p.chunk[typ][:rows, c]
         self.k = k0 + rows
         if run.stop_reason is not None or not rows:
             return
-        k = self.k
-        signals = {name: Signal(t=self.t[:k], values=self.data[name][:k], unit=v.unit or "",
-                                description=v.description or "", type=typ)
-                   for name, (_, typ, _, v) in self.columns.items()}
-        if self.judge(signals, run.events, k0):
+        if self.judge(self.signals(), run.events, k0):
             run.request_stop(self.reason)
+
+    def signals(self) -> dict:
+        """The watched signals of every point so far, as the recorder gives them
+        (``{'component.variable': Signal}``, time in s, values in the variable's unit): what
+        a run that is only evaluated needs, without recording the rest (``record=False``)."""
+        from ..log.data import Signal
+        k = self.k
+        return {name: Signal(t=self.t[:k], values=self.data[name][:k], unit=v.unit or "",
+                             description=v.description or "", type=typ)
+                for name, (_, typ, _, v) in self.columns.items()}

@@ -133,13 +133,16 @@ _DESIGNS: dict = {}
 
 def simulate_scenario(rf: RequirementFile, scenario, log_path: str | None,
                       ssp: str | None = None, varied: dict[str, Any] | None = None,
-                      observers=None):
+                      observers=None, record: bool = True):
     """Call the master with the file's system, vehicle and design overrides (and a campaign
-    sample's ``varied`` vehicle and design values); ``observers`` watch the run."""
+    sample's ``varied`` vehicle and design values); ``observers`` watch the run; ``record``
+    False keeps no signal in the result (the observers keep what they need)."""
     master = _master()
     kwargs: dict[str, Any] = {"log": log_path}
     if observers:
         kwargs["observers"] = observers
+    if not record:
+        kwargs["record"] = False
     params = inspect.signature(master.simulate).parameters
     if ssp is not None or rf.system is not None:
         kwargs["ssp"] = ssp or system_ssp(rf.system)
@@ -201,8 +204,11 @@ def run_point(rf: RequirementFile, name: str, values: dict, log_path: str | None
         judge = judge_for(rf, scenario, only, early_stop)
     if judge is not None:   # only evaluated: may stop once every verdict is decided
         from ..master.observers import StopWhenDecided
-        watch = [StopWhenDecided(judge.signals, judge)]
-        simulate = lambda *a, **kw: simulate_scenario(*a, observers=watch, **kw)  # noqa: E731
+        watch = StopWhenDecided(judge.signals, judge)
+        # and nothing but the requirements' signals is kept: the watcher has them, so the
+        # run records nothing (a 30 s run's record is 11 MB, a signal 0.24 MB)
+        simulate = lambda *a, **kw: simulate_scenario(  # noqa: E731
+            *a, observers=[watch], record=False, **kw)
     if log_path:
         Path(log_path).parent.mkdir(parents=True, exist_ok=True)
     if models:
@@ -212,9 +218,11 @@ def run_point(rf: RequirementFile, name: str, values: dict, log_path: str | None
     status = RunStatus(run.status)
     events = list(run.events)
     decided = judge.decisions if judge is not None and status == RunStatus.DECIDED else None
-    results = evaluate_signals(rf, scenario, run.signals, events, status, only, keep_plots,
-                               decided)
-    end = max((float(s.t[-1]) for s in run.signals.values() if len(s.t)), default=None)
+    signals = watch.signals() if judge is not None else run.signals
+    results = evaluate_signals(rf, scenario, signals, events, status, only, keep_plots, decided)
+    end = max((float(s.t[-1]) for s in signals.values() if len(s.t)), default=None)
+    if end is None and judge is not None and watch.k:   # none of its signals in the system
+        end = float(run.end_time)
     out = RunOutcome(name=name, values=values, status=status, results=results,
                      log=log_path, end_time=end, events=events)
     if log_path and Path(log_path).exists():
