@@ -126,3 +126,35 @@ def test_message_never_prints_an_expanded_value():
     with pytest.raises(InputError) as info:
         requirement_file_from_text(text, "r.yaml")
     assert info.value.line == 2 and len(str(info.value)) < 300
+
+
+def test_the_quick_reader_pattern_is_pyyamls_set_of_characters():
+    """PyYAML's reader pattern (read from its source, the independent truth) and the quick
+    equivalent put in its place match exactly the same code points, surrogates included."""
+    import ast
+    import re
+    import subprocess
+    import sys
+
+    import yaml.reader
+
+    from verifier import yamlfile
+
+    tree = ast.parse(Path(yaml.reader.__file__).read_text(encoding="utf-8"))
+    theirs = [n.value for n in ast.walk(tree) if isinstance(n, ast.Constant)
+              and isinstance(n.value, str) and n.value.startswith("[^")]
+    assert theirs == [yamlfile.YAML_NON_PRINTABLE]
+    every = "".join(map(chr, range(0x110000)))
+    refused = re.compile(theirs[0]).findall(every)
+    # YAML 1.1's non-printable set: the surrogates, C0 less TAB LF CR, DEL and C1 less NEL,
+    # U+FFFE and U+FFFF
+    assert len(refused) == 2048 + (32 - 3) + (33 - 1) + 2
+    assert re.compile(yamlfile.NON_PRINTABLE_RANGES).findall(every) == refused
+    # in a new process the reader gets the quick pattern, and still refuses a control char
+    code = ("import yaml.reader, verifier.yamlfile as y\n"
+            "print(yaml.reader.Reader.NON_PRINTABLE.pattern == y.NON_PRINTABLE_RANGES)\n"
+            "try:\n    y.load_yaml_text('a: \\x07', 'f.yaml')\nexcept Exception as e:\n"
+            "    print(e)\n")
+    out = subprocess.run([sys.executable, "-c", "import verifier.yamlfile\n" + code],
+                         capture_output=True, text=True, timeout=60).stdout.splitlines()
+    assert out == ["True", "f.yaml:1: character U+0007 is not allowed in YAML"]

@@ -6,13 +6,39 @@ every mapping key and sequence item next to the plain Python value.
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from .errors import InputError
+
+#: PyYAML's reader compiles this class of the printable characters when it is imported
+#: (``yaml.reader.Reader.NON_PRINTABLE``, the same text): about 11 ms of CPU, a thirtieth of
+#: a whole ``verify simulate``, because the negated class spans every code point.
+YAML_NON_PRINTABLE = ("[^\x09\x0A\x0D\x20-\x7E\x85\xA0-\uD7FF\uE000-\uFFFD"
+                      "\U00010000-\U0010ffff]")
+#: the same set of characters written as the ranges it leaves out: compiled in about 1 ms
+#: (tests/test_yaml_budgets.py checks that both match the same code points)
+NON_PRINTABLE_RANGES = ("[\x00-\x08\x0B\x0C\x0E-\x1F\x7F-\x84\x86-\x9F\uD800-\uDFFF"
+                        "\uFFFE\uFFFF]")
+
+
+def _precompile_reader_pattern() -> None:
+    """Puts the quick equivalent in the ``re`` module's cache under the reader's pattern, so
+    the reader's ``re.compile`` finds it compiled. Only a speed-up: with a ``re`` whose cache
+    is not this dict, or once PyYAML is imported, nothing is done and the reader compiles
+    its own pattern as it always did."""
+    import sys
+
+    cache = getattr(re, "_cache", None)
+    if "yaml" in sys.modules or not isinstance(cache, dict):
+        return
+    cache.setdefault((str, YAML_NON_PRINTABLE, 0), re.compile(NON_PRINTABLE_RANGES))
+
+
+_precompile_reader_pattern()
+import yaml  # noqa: E402  (after the pattern is in re's cache)
 
 
 @dataclass
