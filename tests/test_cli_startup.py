@@ -44,6 +44,22 @@ def test_a_run_imports_no_pint_design_or_plotting(tmp_path):
     assert rc == 0 and loaded == []
 
 
+def test_a_run_on_the_default_system_imports_neither_fmpy_nor_the_builder(tmp_path):
+    """Without ``--ssp`` a run checks the cached build of the default FMUs (its key hashes the
+    FMI headers fmpy ships and the installed versions): that check imports neither fmpy, nor
+    the FMU builder, nor ``importlib.metadata``."""
+    default_ssp()  # the cache is built (or already there): this run only checks it
+    scen = tmp_path / "s.yaml"
+    scen.write_text("scenario:\n  duration: 0.2 s\n  step: 1 ms\n"
+                    "  setpoint: {kind: sine, amplitude: 0.5 m, period: 15 s}\n")
+    heavy = ["fmpy", "attr", "verifier.fmubuild.builder", "importlib.metadata", "email"]
+    code = ("import sys, json\nfrom verifier.cli import main\n"
+            f"rc = main(['simulate', {str(scen)!r}, '--no-log'])\n"
+            f"print(json.dumps([rc, [m for m in {heavy!r} if m in sys.modules]]))\n")
+    rc, loaded = _python(code, tmp_path, _env())
+    assert rc == 0 and loaded == []
+
+
 def _threads_after_numpy() -> str:
     # the threads of this process once NumPy (and so OpenBLAS) is loaded, counted by the kernel
     return ("import os, json, verifier.cli, numpy\n"

@@ -12,12 +12,12 @@ import tempfile
 import warnings
 from pathlib import Path
 
-import fmpy
 
 from ..errors import InputError, ToolError
 from ..vehicle import Vehicle, load_vehicle
 from .compiler import (compile_for_platform, find_compiler, host_platform, resolve_platforms,
                        zig_compiler)
+from .fmi_headers import FMI_HEADERS, fmi_headers_dir
 from .header import header_text
 from .model_description import model_description_xml
 from .models import FMUS_DIR, MODELS
@@ -27,19 +27,10 @@ from .spec import ModelSpec
 GLUE_FILES = ("fmu_glue.c", "fmu_glue.h")
 #: fmus/common/: model-side helpers several models include (shipped in every FMU's sources/)
 COMMON_FILES = ("fmu_steps.h",)
-FMI_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
 
 
 class CompilerWarning(UserWarning):
     """The C compiler printed diagnostics while building an FMU."""
-
-
-def fmi_headers_dir() -> Path:
-    """Folder of the FMI 2.0 headers shipped with fmpy."""
-    path = Path(fmpy.__file__).resolve().parent / "c-code"
-    if not (path / FMI_HEADERS[0]).is_file():
-        raise ToolError(f"the FMI 2.0 headers were not found in {path} (fmpy installation)")
-    return path
 
 
 def resolve_vehicle(vehicle: Vehicle | str | os.PathLike | None) -> Vehicle:

@@ -37,10 +37,12 @@ _VERSIONED = ("fmpy", "numpy", "scipy", "control", "slycot")
 
 def build_key() -> str:
     """SHA-256 (hex) of what determines the default FMUs (see the module docstring)."""
-    from importlib.metadata import PackageNotFoundError, version
-
-    from ..fmubuild.builder import FMI_HEADERS, FMUS_DIR, fmi_headers_dir
+    # neither the builder (it imports fmpy) nor importlib.metadata: this runs at every start
+    # of a run on the default system, to check the cached build
     from ..fmubuild.compiler import find_compiler, host_platform
+    from ..fmubuild.fmi_headers import FMI_HEADERS, fmi_headers_dir
+    from ..fmubuild.models import FMUS_DIR
+    from ..versions import PackageNotFoundError, version
 
     root = FMUS_DIR.parent
     h = hashlib.sha256()
