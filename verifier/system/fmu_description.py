@@ -13,8 +13,14 @@ Read: the root attributes (``fmiVersion``, ``guid``, ``modelName``, ``generation
 ``declaredType`` unless it gives its own, FMI 2.0 section 2.2.3), ``ModelVariables`` with
 FMI 2.0's defaults (causality ``local``, variability ``continuous``, ``initial`` from table
 2.2.7 as FMPy derives it) and ``ModelStructure`` (derivatives, initial unknowns and their
-dependencies). Only FMI 2.0 is read in full; another version gives a description with just
-its ``fmiVersion`` (the master refuses it naming the version).
+dependencies). Only FMI 2.0 is read: another ``fmiVersion`` (1.0, 3.0) is refused naming it.
+
+What FMI 2.0 requires is refused when missing or malformed, naming the element, its line
+and the attribute (the callers name the FMU file): ``fmiVersion``, ``guid``, the
+``CoSimulation`` element's ``modelIdentifier``, a unique ``name`` per variable, and numbers
+that parse as the standard's schema types them (``min``/``max``/``nominal``/``start`` of
+Real as ``xs:double``, of Integer and Enumeration as ``xs:int``, a Boolean's ``start`` as
+``xs:boolean``): a bound that does not parse is never dropped silently.
 
 A description read from an FMU file is kept in memory by the file's SHA-256 (one cache for
 the master and :func:`verifier.system.variables.read_variables`): every run of a sweep or
@@ -26,6 +32,7 @@ from __future__ import annotations
 
 import hashlib
 import io
+import re
 import threading
 import zipfile
 from pathlib import Path
@@ -51,7 +58,6 @@ _INITIAL = {
                    "independent": None},
 }
 _TYPES = ("Real", "Integer", "Boolean", "String", "Enumeration")
-_NO_TYPE: dict = {}   #: the type attributes of a variable without declaredType
 #: the CoSimulation attributes read, with their FMI 2.0 defaults
 _CS_FLAGS = ("needsExecutionTool", "canHandleVariableCommunicationStepSize",
              "canInterpolateInputs", "canRunAsynchronuously",
@@ -59,8 +65,25 @@ _CS_FLAGS = ("needsExecutionTool", "canHandleVariableCommunicationStepSize",
              "canGetAndSetFMUstate", "canSerializeFMUstate", "providesDirectionalDerivative")
 
 
+#: XML Schema part 2 lexical forms (section 3.2.5 xs:double, with XSD 1.1's "+INF"; 3.3.17
+#: xs:int; 3.2.2 xs:boolean), after the whiteSpace="collapse" both types have
+_XS_DOUBLE = re.compile(r"[+-]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?|[+-]?INF|NaN")
+_XS_INT = re.compile(r"[+-]?\d+")
+_XS_BOOLEAN = ("true", "false", "1", "0")
+_INT_RANGE = (-2**31, 2**31 - 1)
+
+
 class DescriptionError(Exception):
     """The model description cannot be read (no such member, malformed XML or attribute)."""
+
+
+def _required(el, key: str) -> str:
+    """The text of attribute ``key`` of element ``el``, which FMI 2.0 requires."""
+    text = el.get(key)
+    if text is None or not text.strip():
+        raise DescriptionError(f"<{el.tag}> (line {el.sourceline}) has no {key} attribute, "
+                               "which FMI 2.0 requires")
+    return text
 
 
 class CoSimulation:
@@ -68,7 +91,7 @@ class CoSimulation:
     the Boolean capability flags, under their FMI names."""
 
     def __init__(self, el):
-        self.modelIdentifier: str = el.get("modelIdentifier") or ""
+        self.modelIdentifier: str = _required(el, "modelIdentifier")
         for name in _CS_FLAGS:
             setattr(self, name, el.get(name) in ("true", "1"))
         self.maxOutputDerivativeOrder = _int(el, "maxOutputDerivativeOrder", 0)
@@ -185,10 +208,15 @@ def parse_description(data: bytes, names=()) -> ModelDescription:
         raise DescriptionError(f"malformed XML: {exc}") from None
     if root.tag != "fmiModelDescription":
         raise DescriptionError(f"the root element is <{root.tag}>, not <fmiModelDescription>")
-    md = ModelDescription(root.get("fmiVersion") or "")
+    md = ModelDescription(_required(root, "fmiVersion"))
     if md.fmiVersion != "2.0":
-        return md
-    for key in ("guid", "modelName", "generationTool", "description"):
+        # FMI 1.0 and 3.0 name and place things otherwise: reading them as 2.0 would give
+        # an empty description and confusing errors later
+        raise DescriptionError(f"<{root.tag}> (line {root.sourceline}): fmiVersion="
+                               f"'{md.fmiVersion}': the FMU is FMI {md.fmiVersion}; only "
+                               "FMI 2.0 is supported")
+    md.guid = _required(root, "guid")
+    for key in ("modelName", "generationTool", "description"):
         setattr(md, key, root.get(key))
     cs = root.find("CoSimulation")
     md.coSimulation = CoSimulation(cs) if cs is not None else None
@@ -197,12 +225,18 @@ def parse_description(data: bytes, names=()) -> ModelDescription:
                              if n.startswith("binaries/") and n.count("/") == 2
                              and not n.endswith("/"))
     md.units = _units(root)
-    types = {t.get("name"): dict(t[0].attrib)
-             for t in root.iterfind("TypeDefinitions/SimpleType") if len(t)}
+    types = {t.get("name"): t[0] for t in root.iterfind("TypeDefinitions/SimpleType")
+             if len(t)}
     mv = root.find("ModelVariables")
+    lines: dict[str, int] = {}
     for sv in (mv if mv is not None else ()):
-        if sv.tag != "ScalarVariable" or sv.get("name") is None:
+        if sv.tag != "ScalarVariable":
             continue
+        name = _required(sv, "name")
+        if name in lines:   # FMI 2.0 section 2.2.7: a name is unique among the variables
+            raise DescriptionError(f"variable '{name}' (line {sv.sourceline}): the name "
+                                   f"is already that of the variable of line {lines[name]}")
+        lines[name] = sv.sourceline
         rec = _record(sv, types, md.units)
         md.modelVariables.append(rec)
         md.variables[rec.name] = rec
@@ -227,16 +261,16 @@ def _units(root) -> dict[str, UnitDefinition]:
 
 def _record(sv, types: dict, units: dict) -> VariableRecord:
     """The record of ``<ScalarVariable>`` ``sv``: its own attributes first, then those of
-    its declared type (``types``: name -> the attributes of its type element)."""
-    a = dict(sv.attrib)
+    its declared type (``types``: name -> its type element)."""
+    a = sv.attrib
     name = a.get("name")
     value = next((c for c in sv if c.tag in _TYPES), None)
     if value is None:
         raise DescriptionError(f"variable '{name}' (line {sv.sourceline}) has no type element")
-    own = dict(value.attrib)
+    own = value.attrib
     declared = own.get("declaredType")
-    dt = types.get(declared, None) if declared is not None else _NO_TYPE
-    if dt is None:
+    dt = types.get(declared, None) if declared is not None else None
+    if declared is not None and dt is None:
         raise DescriptionError(f"variable '{name}' (line {sv.sourceline}) has declaredType="
                                f"'{declared}', which is not defined")
     t = value.tag
@@ -255,20 +289,38 @@ def _record(sv, types: dict, units: dict) -> VariableRecord:
     except (TypeError, ValueError):
         raise DescriptionError(f"variable '{name}' (line {sv.sourceline}): valueReference "
                                f"{a.get('valueReference')!r} is not a number") from None
-    # an empty attribute of the variable counts as not given: the type's applies
     real = t == "Real"
-    if t in ("Real", "Integer", "Enumeration"):
-        lo, hi = own.get("min") or dt.get("min"), own.get("max") or dt.get("max")
-    else:
-        lo, hi = dt.get("min"), dt.get("max")
-    unit = (own.get("unit") or dt.get("unit")) if real else None
+
+    def attr(key: str, of_variable: bool = True):
+        """(text, element) of ``key``: the variable's own (an empty one counts as not
+        given), else its declared type's; (None, None) when neither gives it."""
+        if of_variable and own.get(key):
+            return own.get(key), sv
+        if dt is not None and dt.get(key) not in (None, ""):
+            return dt.get(key), dt
+        return None, None
+
+    def number(key: str, of_variable: bool = True) -> float | None:
+        text, where = attr(key, of_variable)
+        return None if text is None else _number(text, t, key, name, where)
+
+    bounded = t in ("Real", "Integer", "Enumeration")
+    lo, hi = number("min", bounded), number("max", bounded)
+    unit = attr("unit")[0] if real else None
+    start = own.get("start")
+    if start is not None:
+        _check_start(start, t, name, sv)
+    relative = attr("relativeQuantity")[0] if real else None
+    if relative is not None and relative.strip() not in _XS_BOOLEAN:
+        raise DescriptionError(f"variable '{name}' (line {sv.sourceline}): relativeQuantity="
+                               f"{relative!r} is not a boolean (true or false)")
     return VariableRecord(
         name, vr, t, causality, variability, initial, unit,
-        (own.get("displayUnit") or dt.get("displayUnit")) if real else None,
-        _number(lo), _number(hi),
-        _number(own.get("nominal") or dt.get("nominal")) if real else None,
-        own.get("start"), a.get("description"), declared,
-        units.get(unit) if unit else None)
+        attr("displayUnit")[0] if real else None, lo, hi,
+        number("nominal") if real else None,
+        start, a.get("description"), declared,
+        units.get(unit) if unit else None,
+        relative is not None and relative.strip() in ("true", "1"))
 
 
 def _unknown(u, variables: list) -> Unknown:
@@ -287,13 +339,29 @@ def _unknown(u, variables: list) -> Unknown:
                    None if deps is None else [var(d) for d in deps.split()])
 
 
-def _number(text) -> float | None:
-    if text is None or text == "":
-        return None
-    try:
-        return float(text)
-    except (TypeError, ValueError):
-        return None
+def _number(text: str, kind: str, key: str, name, el) -> float:
+    """Attribute ``key`` = ``text`` of variable ``name`` (given on element ``el``) as a
+    float, refused unless it is of the schema type FMI 2.0 gives it for a ``kind``
+    variable: ``xs:double`` for Real, ``xs:int`` for Integer and Enumeration."""
+    s = text.strip()
+    ok = _XS_DOUBLE.fullmatch(s) if kind == "Real" else \
+        _XS_INT.fullmatch(s) and _INT_RANGE[0] <= int(s) <= _INT_RANGE[1]
+    if not ok:
+        what = "a number (xs:double)" if kind == "Real" else "a 32-bit integer (xs:int)"
+        where = f"line {el.sourceline}" if el.tag == "ScalarVariable" else \
+            f"its declared type's <{el.tag}>, line {el.sourceline}"
+        raise DescriptionError(f"variable '{name}' ({where}): {key}={text!r} is not {what}")
+    return float(s)
+
+
+def _check_start(text: str, kind: str, name: str, sv) -> None:
+    """Refuses a ``start`` value that is not of its variable's schema type."""
+    if kind == "Boolean":
+        if text.strip() not in _XS_BOOLEAN:
+            raise DescriptionError(f"variable '{name}' (line {sv.sourceline}): start="
+                                   f"{text!r} is not a boolean (true, false, 1 or 0)")
+    elif kind != "String":
+        _number(text, kind, "start", name, sv)
 
 
 def _int(el, key: str, default: int) -> int:

@@ -53,7 +53,9 @@ class VariableRecord:
     declared type gives one); ``min``, ``max``, ``nominal``: floats or None, in ``unit``;
     ``declared_type``: the SimpleType's name or None. ``start`` is the attribute's text.
     ``unit_definition``: the model description's definition of ``unit`` (None when it
-    defines none).
+    defines none). ``relative_quantity``: FMI 2.0's ``relativeQuantity`` of a Real (its own
+    or its declared type's): the value is a difference, so a unit's ``offset`` does not
+    apply to it (10 degC of it is 10 K, not 283.15 K).
     """
 
     name: str
@@ -71,6 +73,7 @@ class VariableRecord:
     description: str | None
     declared_type: str | None
     unit_definition: UnitDefinition | None = None
+    relative_quantity: bool = False
 
     # FMI's (and fmpy's) spelling, so code written against fmpy's ScalarVariable keeps working
     @property
