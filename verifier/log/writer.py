@@ -12,9 +12,10 @@ write_chunk`, :mod:`verifier.log.records`), framed into lz4-compressed MCAP chun
 :mod:`verifier.log.mcap_file`.
 Why: the earlier encoding, JSON text per message through the ``mcap`` writer's per-message
 framing, cost 40 us per 1 ms step of the closed loop - thirty times the FMUs themselves; this
-one about 1.5 us, half of what the loop's FMU calls cost (README, benchmark section). Foxglove, the ``mcap`` CLI and
-``mcap-protobuf-support`` decode the messages without generated code; doubles are written as
-their IEEE bytes, so values (NaN and infinities included) read back bit-exact.
+one about 1.5 us, half of what the loop's FMU calls cost (README, benchmark section).
+Foxglove, the ``mcap`` CLI and ``mcap-protobuf-support`` decode the messages without
+generated code; doubles are written as their IEEE bytes, so values (NaN and infinities
+included) read back bit-exact.
 
 Each channel's metadata holds ``component`` and ``fields``: a JSON list of the message's
 fields (``t`` first) with the FMU variable ``name``, the protobuf ``field`` name, the FMI

@@ -412,7 +412,7 @@ def _versions() -> dict[str, str]:
 
     out = {"verifier": __version__, "python": sys.version.split()[0],
            "platform": f"{_platform.system()}-{_platform.machine()}"}
-    for pkg in ("fmpy", "numpy", "mcap", "lxml", "pint", "PyYAML", "zstandard"):
+    for pkg in ("fmpy", "numpy", "mcap", "lxml", "pint", "PyYAML", "lz4"):
         try:
             out[pkg] = version(pkg)
         except PackageNotFoundError:

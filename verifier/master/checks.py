@@ -95,9 +95,13 @@ def check_connections(system: SystemStructure, insts: dict[str, FMUInstance]):
                 if su[2] != du[2]:
                     raise err(f"unit mismatch: {sv.unit} -> {dv.unit} (different dimensions)")
                 if not c.suppress_unit_conversion:
-                    # y_dst = ((factor x + offset) * f_s + o_s - o_d) / f_d
+                    # y_dst = ((factor x + offset) * f_s + o_s - o_d) / f_d; a difference
+                    # (FMI 2.0 relativeQuantity="true") takes no unit offset:
+                    # 10 degC of it is 10 K
                     f = su[0] / du[0]
-                    factor, offset = factor * f, offset * f + (su[1] - du[1]) / du[0]
+                    shift = 0.0 if sv.relative_quantity or dv.relative_quantity else \
+                        (su[1] - du[1]) / du[0]
+                    factor, offset = factor * f, offset * f + shift
             elif sv.unit and dv.unit:
                 raise err(f"unit mismatch: {sv.unit} -> {dv.unit} (unit not defined)")
         out.append((c, sv, dv, factor, offset))

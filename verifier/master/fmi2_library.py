@@ -93,18 +93,18 @@ class Fmi2Library:
         path = os.path.join(lib_dir, model_identifier + SHARED_LIBRARY_EXTENSION)
         if not os.path.isfile(path):
             raise OSError(f"cannot find shared library {path}")
-        if sys.platform.startswith("win"):
-            # a DLL's own dependencies next to it (fmpy changes the working folder for
-            # this, which is process-wide and races with other threads)
-            with os.add_dll_directory(lib_dir):
-                self.dll = ctypes.CDLL(path)
-        else:   # the dynamic loader finds them through the library's own RPATH
-            self.dll = ctypes.CDLL(path)
+        # The library's own dependencies next to it are found without changing anything
+        # process-wide (fmpy changes the working folder; os.add_dll_directory, too, adds to
+        # the whole process's search path): on Windows, ctypes (3.8+) loads a path with
+        # LOAD_LIBRARY_SEARCH_DLL_LOAD_DIR, which searches the DLL's own folder; elsewhere
+        # the dynamic loader follows the library's RPATH.
+        self.dll = ctypes.CDLL(path)
         for name, (argtypes, restype) in SIGNATURES.items():
             try:
                 f = getattr(self.dll, name)
             except AttributeError:
                 if name in _REQUIRED:
+                    self.freeLibrary()   # nothing else holds the handle: no leak per try
                     raise LookupError(f"the library exports no {name}") from None
                 continue
             f.argtypes, f.restype = argtypes, restype

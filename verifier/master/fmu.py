@@ -11,6 +11,7 @@ every status code is checked by the master itself.
 from __future__ import annotations
 
 import ctypes
+import itertools
 import os
 import shutil
 from collections import deque
@@ -36,7 +37,11 @@ FMI2_TERMINATED = 3
 # the same logger, below, and a message is routed to its instance by the
 # ``componentEnvironment`` pointer, a number unique to each instance.
 _LOG_TARGETS: dict[int, deque] = {}
-_next_env = [1]
+#: the next componentEnvironment number: campaign workers instantiate FMUs in several
+#: threads, and ``next()`` of an itertools.count is one C call, which the GIL does not
+#: interleave, so no two instances get the same number (a read-then-increment of a list
+#: item could, and their messages would go to one instance)
+_ENV_NUMBERS = itertools.count(1)
 
 
 def _route_message(env, instance, status, category, message):
@@ -78,9 +83,6 @@ class FMUInstance:
             self.sha256, md = hash_and_describe(self.path)
         except (DescriptionError, OSError) as exc:
             raise InputError(f"{label}: cannot read {self.path.name}: {exc}") from None
-        if md.fmiVersion != "2.0":
-            raise InputError(f"{label}: {self.path.name} is FMI {md.fmiVersion}; only FMI 2.0 "
-                             "co-simulation FMUs are supported")
         cs = md.coSimulation
         if cs is None:
             raise InputError(f"{label}: {self.path.name} has no co-simulation interface "
@@ -168,8 +170,7 @@ class FMUInstance:
         by :meth:`reset`): nothing to do."""
         if self.component is not None:
             return
-        env = _next_env[0]
-        _next_env[0] += 1
+        env = next(_ENV_NUMBERS)
         _LOG_TARGETS[env] = self.messages
         self._env = env
         cb = CallbackFunctions()

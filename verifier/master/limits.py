@@ -28,7 +28,8 @@ def _bound(text) -> int | None:
 
 def check_representable(name: str, variable, value: Any,
                         error: Callable[[str], Exception]) -> Any:
-    """``value`` if variable ``name`` (an fmpy ScalarVariable) can hold it, else ``error``."""
+    """``value`` if variable ``name`` (a :class:`~verifier.system.variables.VariableRecord`)
+    can hold it, else ``error``."""
     if variable.type != "Integer" or isinstance(value, bool):
         return value
     if not FMI2_INTEGER_MIN <= value <= FMI2_INTEGER_MAX:
