@@ -93,7 +93,7 @@ def test_the_cli_refuses_it_in_one_line(loop_ssp, tmp_path, pattern, element, at
     cp = subprocess.run([sys.executable, "-m", "verifier.cli", "simulate", str(scen), "--ssp",
                          str(bad), "--no-log"], cwd=tmp_path, capture_output=True, text=True,
                         timeout=300)
-    assert cp.returncode != 0
+    assert cp.returncode == 2, cp.stderr     # bad input (the CLI's code for it)
     assert "Traceback" not in cp.stderr and "internal error" not in cp.stderr, cp.stderr
     assert cp.stderr.count("\n") == 1, cp.stderr
     assert "T_plant.fmu" in cp.stderr
