@@ -113,6 +113,9 @@ BAD_NUMBERS = [
      "e", "start", "inf"),
     ('<Real min="0.5" max="1" start="0.7"/>', '<Real min="0.5" max="1" start="infinity"/>',
      "e", "start", "infinity"),
+    # and digits of other scripts (ARABIC-INDIC DIGIT SEVEN: float() reads it as 7)
+    ('<Real min="0.5" max="1" start="0.7"/>', '<Real min="0.5" max="1" start="0.\u0667"/>',
+     "e", "start", "0.\u0667"),
     ('<Real declaredType="Acceleration" start="-9.81"/>',
      '<Real declaredType="Acceleration" start=""/>', "g", "start", ""),
 ]
@@ -165,6 +168,9 @@ TYPED = BALL.replace(
      "start='yes' is not a boolean"),
     ('<Boolean start="true"/>', '<Boolean start="True"/>', "on",
      "start='True' is not a boolean"),
+    ('max="10" start="3"', 'max="10" start="\u0663"', "n", "start='\u0663' is not a 32-bit"),
+    ('<Real min="0.5" max="1"', '<Real relativeQuantity="yes" min="0.5" max="1"', "e",
+     "relativeQuantity='yes' is not a boolean (true, false, 1 or 0)"),
 ])
 def test_integers_enumerations_and_booleans_of_the_wrong_form(old, new, name, message):
     parse_description(TYPED.encode())     # the unchanged text reads

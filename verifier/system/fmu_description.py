@@ -66,9 +66,10 @@ _CS_FLAGS = ("needsExecutionTool", "canHandleVariableCommunicationStepSize",
 
 
 #: XML Schema part 2 lexical forms (section 3.2.5 xs:double, with XSD 1.1's "+INF"; 3.3.17
-#: xs:int; 3.2.2 xs:boolean), after the whiteSpace="collapse" both types have
-_XS_DOUBLE = re.compile(r"[+-]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?|[+-]?INF|NaN")
-_XS_INT = re.compile(r"[+-]?\d+")
+#: xs:int; 3.2.2 xs:boolean), after the whiteSpace="collapse" both types have; digits are
+#: ASCII's (a str pattern's \d, like int() and float(), also takes other scripts' digits)
+_XS_DOUBLE = re.compile(r"[+-]?([0-9]+(\.[0-9]*)?|\.[0-9]+)([eE][+-]?[0-9]+)?|[+-]?INF|NaN")
+_XS_INT = re.compile(r"[+-]?[0-9]+")
 _XS_BOOLEAN = ("true", "false", "1", "0")
 _INT_RANGE = (-2**31, 2**31 - 1)
 
@@ -313,7 +314,7 @@ def _record(sv, types: dict, units: dict) -> VariableRecord:
     relative = attr("relativeQuantity")[0] if real else None
     if relative is not None and relative.strip() not in _XS_BOOLEAN:
         raise DescriptionError(f"variable '{name}' (line {sv.sourceline}): relativeQuantity="
-                               f"{relative!r} is not a boolean (true or false)")
+                               f"{relative!r} is not a boolean (true, false, 1 or 0)")
     return VariableRecord(
         name, vr, t, causality, variability, initial, unit,
         attr("displayUnit")[0] if real else None, lo, hi,
