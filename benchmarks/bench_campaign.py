@@ -12,11 +12,14 @@ and prints medians:
   of 1 worker process;
 * ``2 workers``: on the same kind of cluster of 2 worker processes.
 
-Each configuration lives in its own process (a child of this one, started once), so no
-configuration's scheduler, nannies or client share a process with another's, and each is in
-the same steady state before the timed rounds: the process (and each worker) has run one
-untimed round of the same samples (file parsed and bound, FMU instances loaded and kept).
-A round is timed inside its process. Measures, each over the same ``--samples`` samples:
+Each configuration lives in its own process (a child of this one), so no configuration's
+scheduler, nannies or client share a process with another's, started afresh for every round:
+the same work costs one process up to 10 % more CPU than another (where its memory landed),
+so processes kept for all rounds made a side's median that of one process's luck, and the
+overhead (a difference of a few %) swung by more than itself from one benchmark run to the
+next. Each is in the same steady state before it is timed: the process (and each worker)
+has run one untimed round of the same samples (file parsed and bound, FMU instances loaded
+and kept). A round is timed inside its process. Measures, each over the same ``--samples`` samples:
 
 * wall time [s] of the whole batch (``Executor.map`` returning, or the direct loop ending),
   the same clock on every side: samples per second, and the speed-up of 2 workers over 1
@@ -56,6 +59,15 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+
+# Every process as `verify` runs it: one OpenBLAS thread (verifier/cli.py), which a Dask nanny
+# also sets for the workers it spawns (distributed.nanny.pre-spawn-environ). Without it the
+# plain processes alone start OpenBLAS' pool, and a sample cost about 10 ms more CPU there
+# than in a worker (98-107 against 88-96 ms), which made the executor look cheaper than
+# direct runs. Set before NumPy is imported; the spawned processes inherit it.
+from verifier.cli import single_threaded_blas  # noqa: E402
+
+single_threaded_blas()
 
 FILE = """\
 id: bench_campaign
@@ -99,11 +111,13 @@ def breakdown(rf, tasks) -> dict[str, float]:
         fields = {k: v for k, v in t.values.items() if k not in models}
         scenario = rf.scenario_with(fields) if fields else rf.scenario
         judge = judge_for(rf, scenario, None, t.early_stop)
+        # as run_task runs it: the requirements' signals watched and nothing else recorded,
+        # or (no judge: early stop off) the whole record
+        watch = dict(record=False, observers=[StopWhenDecided(judge.signals, judge)]) \
+            if judge is not None else {}
         c0 = time.process_time()
-        with reusing():   # as run_task runs it: the kept FMU instances, reset, the
-            # requirements' signals watched and nothing else recorded
-            run = simulate_scenario(rf, scenario, None, t.ssp, varied=models, record=False,
-                                    observers=[StopWhenDecided(judge.signals, judge)])
+        with reusing():   # as run_task runs it: the kept FMU instances, reset
+            run = simulate_scenario(rf, scenario, None, t.ssp, varied=models, **watch)
         sim.append(time.process_time() - c0)
         loop.append(run.loop_cpu)
         c0 = time.process_time()
@@ -221,6 +235,32 @@ def ceiling(burners, seconds: float = 0.3) -> float:
     return 2 * one / (time.perf_counter() - t0)
 
 
+def start_peers(ctx, args, tmp: Path) -> dict:
+    """A fresh process of each configuration, warmed up: name -> (process, pipe)."""
+    peers = {}
+    for name in CONFIGS:
+        here, there = ctx.Pipe()
+        proc = ctx.Process(target=serve, args=(name, args.duration, args.samples,
+                                               str(tmp), there))
+        proc.start()
+        peers[name] = (proc, here)
+    for proc, conn in peers.values():
+        assert conn.recv() == "ready"
+    return peers
+
+
+def stop_peers(peers: dict) -> None:
+    """Ends the processes of :func:`start_peers` (those still there)."""
+    for proc, conn in peers.values():
+        try:
+            conn.send("stop")
+        except OSError:
+            pass
+    for proc, _ in peers.values():
+        proc.join(timeout=60)
+    peers.clear()
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--duration", type=float, default=30.0, help="simulated seconds per sample")
@@ -238,7 +278,7 @@ def main(argv=None) -> int:
         run_task(t)
     split = breakdown(rf, tasks)
     ctx = mp.get_context("spawn")
-    peers = {}
+    peers: dict = {}
     cpu = {k: [] for k in CONFIGS}
     wall = {k: [] for k in CONFIGS}
     work = {k: [] for k in CONFIGS}
@@ -249,39 +289,28 @@ def main(argv=None) -> int:
             proc = ctx.Process(target=burn, args=(there,))
             proc.start()
             burners.append((proc, here))
-        for name in CONFIGS:
-            here, there = ctx.Pipe()
-            proc = ctx.Process(target=serve, args=(name, args.duration, args.samples,
-                                                   str(tmp), there))
-            proc.start()
-            peers[name] = (proc, here)
-        for proc, conn in peers.values():
-            assert conn.recv() == "ready"
         idle = {}
-        for name in CONFIGS[1:]:
-            peers[name][1].send("idle")
-            w, c, _ = peers[name][1].recv()
-            idle[name] = c / w
         for r in range(args.repeat):
+            peers = start_peers(ctx, args, tmp)
+            if r == 0:      # an idle cluster's own cost, once
+                for name in CONFIGS[1:]:
+                    peers[name][1].send("idle")
+                    w, c, _ = peers[name][1].recv()
+                    idle[name] = c / w
             for name in (CONFIGS if r % 2 == 0 else CONFIGS[::-1]):
                 peers[name][1].send("round")
                 w, c, u = peers[name][1].recv()
                 wall[name].append(w)
                 cpu[name].append(c)
                 work[name].append(u)
+            stop_peers(peers)
             loads.append(os.getloadavg()[0])
             ceilings.append(ceiling([conn for _, conn in burners]))
     finally:
         for proc, conn in burners:
             conn.send(None)
             proc.join(timeout=60)
-        for proc, conn in peers.values():
-            try:
-                conn.send("stop")
-            except OSError:
-                pass
-        for proc, _ in peers.values():
-            proc.join(timeout=60)
+        stop_peers(peers)
         shutil.rmtree(tmp, ignore_errors=True)
     split["idle"] = idle
     split["ceiling"] = ceilings
@@ -297,8 +326,9 @@ def report(args, cpu, wall, work, loads, split) -> None:
     print(f"campaign benchmark: {n} samples of {args.duration:g} s simulated, "
           f"{args.repeat} rounds in alternating order, medians (cores: {os.cpu_count()}, "
           f"load average during the rounds {min(loads):.1f}-{max(loads):.1f})")
-    print("  every side: the same samples, each configuration in its own process, from a "
-          "steady state (one untimed round first: file bound, FMUs loaded); start-up not timed")
+    print("  every side: the same samples, each configuration in a fresh process every round, "
+          "from a steady state (one untimed round first: file bound, FMUs loaded); start-up "
+          "not timed")
     idle = ", ".join(f"{k} {v * 1e3:.1f} ms" for k, v in split["idle"].items())
     print("  wall = the whole batch, submit to last result; CPU = process_time of the "
           "configuration's process (+ its workers: client, scheduler, nannies, workers); an "
@@ -339,6 +369,10 @@ def report(args, cpu, wall, work, loads, split) -> None:
           f"({statistics.median(work['direct']) / n * 1e3:.1f} ms direct); everything else "
           f"(client, scheduler, nanny, the worker's other threads, tasks and results): "
           f"{rest * 1e3:+.1f} ms")
+    w2 = paired(lambda k: work[k], "2 workers")
+    r2 = paired(lambda k: [c - u for c, u in zip(cpu[k], work[k])], "2 workers")
+    print(f"  2 workers - direct, the same split: samples' work {w2 * 1e3:+.1f} ms, everything "
+          f"else {r2 * 1e3:+.1f} ms")
     rounds = zip(cpu["1 worker"], cpu["direct"], work["1 worker"], work["direct"])
     print("  each round's pair (overhead = samples' work + everything else), ms per sample: "
           + ", ".join(f"{(c1 - cd) / n * 1e3:+.1f} = {(u1 - ud) / n * 1e3:+.1f} "

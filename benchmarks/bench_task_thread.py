@@ -35,6 +35,15 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+# Every process as `verify` runs it: one OpenBLAS thread (verifier/cli.py), which a Dask nanny
+# also sets for the workers it spawns (distributed.nanny.pre-spawn-environ). Without it the
+# plain processes alone start OpenBLAS' pool, and a sample cost about 10 ms more CPU there
+# than in a worker (98-107 against 88-96 ms), which made the executor look cheaper than
+# direct runs. Set before NumPy is imported; the spawned processes inherit it.
+from verifier.cli import single_threaded_blas  # noqa: E402
+
+single_threaded_blas()
+
 PLACES = ("main", "thread", "trim", "dask")
 
 

@@ -152,3 +152,13 @@ def test_a_logged_run_imports_no_metadata_parser_or_protobuf_library(tmp_path):
     assert got.metadata["versions"]["numpy"] == metadata.version("numpy")
     assert got.metadata["versions"]["pint"] == metadata.version("pint")
     assert len(got["plant.theta"].values) == 201
+
+
+def test_the_systems_lazy_names_are_listed_and_each_resolves():
+    # verifier.system loads its readers and writers on first use (a run imports only what it
+    # needs); dir() and `from verifier.system import *` must still offer every public name
+    import verifier.system as system
+    listed = dir(system)
+    for name in system.__all__:
+        assert name in listed
+        assert getattr(system, name) is not None

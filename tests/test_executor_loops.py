@@ -49,3 +49,27 @@ def test_results_do_not_wait_on_another_clients_loop():
             mapper.join(timeout=60)
         for thing in (older, newer, *clusters):
             thing.close()
+
+
+def _worker_environ():
+    import os
+    return {k: os.environ.get(k) for k in ("MALLOC_TRIM_THRESHOLD_", "OPENBLAS_NUM_THREADS")}
+
+
+def test_the_embedded_clusters_workers_keep_glibcs_adaptive_malloc(monkeypatch):
+    # Dask's nanny sets MALLOC_TRIM_THRESHOLD_ for its workers, which fixes glibc's mmap
+    # threshold (a run's large arrays then map and unmap at every allocation); the embedded
+    # cluster unsets it, and keeps the one-thread BLAS a worker needs
+    import os
+
+    from verifier.executor import Executor, local_cluster
+
+    monkeypatch.delenv("MALLOC_TRIM_THRESHOLD_", raising=False)
+    cluster = local_cluster(1)
+    try:
+        with Executor(scheduler=cluster.scheduler_address) as ex:
+            (env,) = ex.client().run(_worker_environ).values()
+    finally:
+        cluster.close()
+    assert env == {"MALLOC_TRIM_THRESHOLD_": None, "OPENBLAS_NUM_THREADS": "1"}
+    assert "MALLOC_TRIM_THRESHOLD_" not in os.environ   # nor leaked into this process

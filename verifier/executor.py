@@ -53,7 +53,12 @@ SCHEDULER_ENV = "DASK_SCHEDULER_ADDRESS"
 #: the nanny's memory monitor every 100 ms, the system monitor every 500 ms (together 7 % of a
 #: core while idle; 0.8 % with the values here). A worker over its memory limit is still
 #: restarted, within a second instead of 0.1 s; nothing else changes (the dashboard shows no
-#: task profile). An existing cluster (``--scheduler``) keeps its own settings.
+#: task profile). The nanny's MALLOC_TRIM_THRESHOLD_=65536 for its workers is unset: a fixed
+#: threshold turns off glibc's adaptive mmap threshold, so a run's arrays of more than 128 KiB
+#: were mapped and unmapped at every allocation, about 3 ms (4 %) more CPU per 30 s sample
+#: (2.7 ms in a worker, 3.8 ms in a plain process, medians of alternating rounds); the
+#: memory a worker hands back to the system only matters for long-lived large data, which
+#: its tasks do not keep. An existing cluster (``--scheduler``) keeps its own settings.
 QUIET_CLUSTER = {
     "distributed.worker.profile.enabled": False,
     "distributed.admin.system-monitor.gil.enabled": False,
@@ -61,6 +66,7 @@ QUIET_CLUSTER = {
     "distributed.admin.system-monitor.disk": False,
     "distributed.admin.tick.interval": "500ms",
     "distributed.worker.memory.monitor-interval": "1s",
+    "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
 }
 
 

@@ -26,3 +26,8 @@ def __getattr__(name):
     if name in _LAZY:
         return getattr(import_module(_LAZY[name], __name__), name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    # the lazy names too, so completion and dir() show what the package offers
+    return sorted({*globals(), *__all__})
