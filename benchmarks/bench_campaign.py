@@ -60,14 +60,13 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-# Every process as `verify` runs it: one OpenBLAS thread (verifier/cli.py), which a Dask nanny
-# also sets for the workers it spawns (distributed.nanny.pre-spawn-environ). Without it the
-# plain processes alone start OpenBLAS' pool, and a sample cost about 10 ms more CPU there
-# than in a worker (98-107 against 88-96 ms), which made the executor look cheaper than
-# direct runs. Set before NumPy is imported; the spawned processes inherit it.
-from verifier.cli import single_threaded_blas  # noqa: E402
-
-single_threaded_blas()
+# Every process with the OpenBLAS thread count a Dask nanny gives the workers it spawns
+# (distributed.nanny.pre-spawn-environ: the caller's OPENBLAS_NUM_THREADS, else 1), as
+# `verify` runs too (verifier/cli.py). Without it the plain processes alone started OpenBLAS'
+# pool, and a sample cost about 10 ms more CPU there than in a worker (98-107 against
+# 88-96 ms), which made the executor look cheaper than direct runs. Set before NumPy is
+# imported; the spawned processes inherit it.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 FILE = """\
 id: bench_campaign
@@ -134,7 +133,11 @@ def _tasks(duration: float, samples: int, folder: Path):
     from verifier.requirements.signals import default_catalog
     from verifier.requirements.tasks import RunTask
     path = folder / "bench.yaml"
-    path.write_text(FILE.format(duration=f"{duration:g}", samples=samples))
+    # written whole, then renamed over: peers starting together write the same text, and
+    # none may read it while another has it truncated
+    part = folder / f"bench.yaml.{os.getpid()}"
+    part.write_text(FILE.format(duration=f"{duration:g}", samples=samples))
+    os.replace(part, path)
     rf = load_requirement_file(path)
     rf.bind(default_catalog(rf.system))
     ssp = resolve_system(rf)
@@ -235,18 +238,18 @@ def ceiling(burners, seconds: float = 0.3) -> float:
     return 2 * one / (time.perf_counter() - t0)
 
 
-def start_peers(ctx, args, tmp: Path) -> dict:
-    """A fresh process of each configuration, warmed up: name -> (process, pipe)."""
-    peers = {}
+def start_peers(ctx, args, tmp: Path, peers: dict) -> None:
+    """A fresh process of each configuration in ``peers`` (name -> (process, pipe)), as each
+    is started (so the caller stops them whatever happens next), then warmed up."""
     for name in CONFIGS:
         here, there = ctx.Pipe()
         proc = ctx.Process(target=serve, args=(name, args.duration, args.samples,
                                                str(tmp), there))
         proc.start()
+        there.close()      # the child's end: a peer that dies is then an EOFError here
         peers[name] = (proc, here)
     for proc, conn in peers.values():
         assert conn.recv() == "ready"
-    return peers
 
 
 def stop_peers(peers: dict) -> None:
@@ -258,6 +261,8 @@ def stop_peers(peers: dict) -> None:
             pass
     for proc, _ in peers.values():
         proc.join(timeout=60)
+        if proc.is_alive():
+            proc.terminate()
     peers.clear()
 
 
@@ -291,7 +296,7 @@ def main(argv=None) -> int:
             burners.append((proc, here))
         idle = {}
         for r in range(args.repeat):
-            peers = start_peers(ctx, args, tmp)
+            start_peers(ctx, args, tmp, peers)
             if r == 0:      # an idle cluster's own cost, once
                 for name in CONFIGS[1:]:
                     peers[name][1].send("idle")
@@ -307,10 +312,13 @@ def main(argv=None) -> int:
             loads.append(os.getloadavg()[0])
             ceilings.append(ceiling([conn for _, conn in burners]))
     finally:
-        for proc, conn in burners:
-            conn.send(None)
-            proc.join(timeout=60)
         stop_peers(peers)
+        for proc, conn in burners:
+            try:
+                conn.send(None)
+            except OSError:
+                pass
+            proc.join(timeout=60)
         shutil.rmtree(tmp, ignore_errors=True)
     split["idle"] = idle
     split["ceiling"] = ceilings

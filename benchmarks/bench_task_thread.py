@@ -11,7 +11,9 @@ by one untimed round (file bound, FMU instances loaded and kept by that thread):
 * ``thread``: a plain ``threading.Thread`` of a plain process (a Dask worker runs tasks
   in a thread of its executor, not in its main thread);
 * ``trim``: the main thread of a plain process started with ``MALLOC_TRIM_THRESHOLD_=65536``,
-  which a Dask nanny sets for its worker (``distributed.nanny.pre-spawn-environ``);
+  which a Dask nanny sets for its worker by default (``distributed.nanny.pre-spawn-environ``;
+  the embedded cluster unsets it, :data:`verifier.executor.QUIET_CLUSTER`, so ``dask`` runs
+  without it: ``trim`` against ``main`` is what the setting would cost);
 * ``dask``: inside one task on the worker of the executor's embedded cluster
   (:func:`verifier.executor.local_cluster`, one worker of one thread).
 
@@ -35,14 +37,11 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-# Every process as `verify` runs it: one OpenBLAS thread (verifier/cli.py), which a Dask nanny
-# also sets for the workers it spawns (distributed.nanny.pre-spawn-environ). Without it the
-# plain processes alone start OpenBLAS' pool, and a sample cost about 10 ms more CPU there
-# than in a worker (98-107 against 88-96 ms), which made the executor look cheaper than
-# direct runs. Set before NumPy is imported; the spawned processes inherit it.
-from verifier.cli import single_threaded_blas  # noqa: E402
-
-single_threaded_blas()
+# Every process with the OpenBLAS thread count a Dask nanny gives its workers (the
+# caller's OPENBLAS_NUM_THREADS, else 1), as `verify` runs too (verifier/cli.py); without it
+# the plain processes alone started OpenBLAS' pool, about 10 ms more CPU per sample. Set
+# before NumPy is imported; the spawned processes inherit it.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 PLACES = ("main", "thread", "trim", "dask")
 

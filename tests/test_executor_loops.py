@@ -62,14 +62,24 @@ def test_the_embedded_clusters_workers_keep_glibcs_adaptive_malloc(monkeypatch):
     # cluster unsets it, and keeps the one-thread BLAS a worker needs
     import os
 
+    import dask
+
+    from verifier.cli import BLAS_THREADS
     from verifier.executor import Executor, local_cluster
 
-    monkeypatch.delenv("MALLOC_TRIM_THRESHOLD_", raising=False)
+    # the premise: Dask's own default sets it
+    assert dask.config.get("distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_")
+    for name in ("MALLOC_TRIM_THRESHOLD_", *BLAS_THREADS):
+        monkeypatch.delenv(name, raising=False)
+    before = dict(os.environ)
     cluster = local_cluster(1)
     try:
         with Executor(scheduler=cluster.scheduler_address) as ex:
             (env,) = ex.client().run(_worker_environ).values()
+        leaked = {k: v for k, v in os.environ.items() if before.get(k) != v}
     finally:
         cluster.close()
+        os.environ.clear()      # the nanny writes its variables here: later tests get none
+        os.environ.update(before)
     assert env == {"MALLOC_TRIM_THRESHOLD_": None, "OPENBLAS_NUM_THREADS": "1"}
-    assert "MALLOC_TRIM_THRESHOLD_" not in os.environ   # nor leaked into this process
+    assert "MALLOC_TRIM_THRESHOLD_" not in leaked   # nor set in this process

@@ -58,7 +58,11 @@ SCHEDULER_ENV = "DASK_SCHEDULER_ADDRESS"
 #: were mapped and unmapped at every allocation, about 3 ms (4 %) more CPU per 30 s sample
 #: (2.7 ms in a worker, 3.8 ms in a plain process, medians of alternating rounds); the
 #: memory a worker hands back to the system only matters for long-lived large data, which
-#: its tasks do not keep. An existing cluster (``--scheduler``) keeps its own settings.
+#: its tasks do not keep. The nanny no longer sets it; a value in this process's environment
+#: (the user's, or one a default-configured nanny of another cluster in this process wrote
+#: there) still reaches the workers, as the user's choice. The nannies read this when they
+#: are created, inside :func:`local_cluster`'s ``with``. An existing cluster
+#: (``--scheduler``) keeps its own settings.
 QUIET_CLUSTER = {
     "distributed.worker.profile.enabled": False,
     "distributed.admin.system-monitor.gil.enabled": False,
