@@ -3,14 +3,18 @@
     python benchmarks/bench_campaign.py [--duration 30] [--samples 8] [--repeat 5]
 
 Runs the same campaign samples (closed loop on the 0.5 m / 15 s sine with varied vehicle
-mass and gyro bias, no logs, so every configuration does the same work) three ways, in
-``--repeat`` rounds whose order alternates (direct, 1, 2 workers; then 2, 1, direct; ...),
-and prints medians:
+mass and gyro bias, no logs, so every configuration does the same work) four ways, in
+``--repeat`` rounds whose order alternates (direct, 1, 2 workers, 2 processes; then the
+reverse; ...), and prints medians:
 
 * ``direct``: one after the other in one process, as ``verify --jobs 1`` runs them;
 * ``1 worker``: on the executor's embedded cluster (:func:`verifier.executor.local_cluster`)
   of 1 worker process;
-* ``2 workers``: on the same kind of cluster of 2 worker processes.
+* ``2 workers``: on the same kind of cluster of 2 worker processes;
+* ``2 processes``: two plain processes at once, each running every other sample directly:
+  what two simultaneous simulations get out of this machine without any executor (they
+  share its caches and memory; a pure Python loop, the ``ceiling`` below, shares neither),
+  the fair ceiling of the 2 workers' rate.
 
 Each configuration lives in its own process (a child of this one), so no configuration's
 scheduler, nannies or client share a process with another's, started afresh for every round:
@@ -94,7 +98,12 @@ requirements:
     always: {{signal: plant.gearbox_speed_rpm, abs: true, below: 110 rpm}}
 """
 
-CONFIGS = ("direct", "1 worker", "2 workers")
+CONFIGS = ("direct", "1 worker", "2 workers", "2 processes")
+#: how many processes serve a configuration: "2 processes" is two plain processes, each
+#: running every other sample directly at the same time (the most 2 workers could reach on
+#: this work: what sharing the machine costs the simulations, without any executor)
+PROCESSES = {"2 processes": 2}
+CLUSTERS = ("1 worker", "2 workers")
 
 
 def breakdown(rf, tasks) -> dict[str, float]:
@@ -176,6 +185,10 @@ def serve(name: str, duration: float, samples: int, folder: str, conn) -> None:
     _, tasks = _tasks(duration, samples, Path(folder))
     owned = []
     cpu, work = time.process_time, _work
+    if "/" in name:                 # one of a configuration's plain processes: its share
+        part, parts = (int(x) for x in name.split("/")[1:])
+        tasks = tasks[part::parts]
+        name = "direct"
     if name == "direct":
         def batch():
             for t in tasks:
@@ -239,27 +252,40 @@ def ceiling(burners, seconds: float = 0.3) -> float:
 
 
 def start_peers(ctx, args, tmp: Path, peers: dict) -> None:
-    """A fresh process of each configuration in ``peers`` (name -> (process, pipe)), as each
-    is started (so the caller stops them whatever happens next), then warmed up."""
+    """Fresh processes of each configuration in ``peers`` (name -> [(process, pipe)]), as
+    each is started (so the caller stops them whatever happens next), then warmed up."""
     for name in CONFIGS:
-        here, there = ctx.Pipe()
-        proc = ctx.Process(target=serve, args=(name, args.duration, args.samples,
-                                               str(tmp), there))
-        proc.start()
-        there.close()      # the child's end: a peer that dies is then an EOFError here
-        peers[name] = (proc, here)
-    for proc, conn in peers.values():
+        n = PROCESSES.get(name, 1)
+        for i in range(n):
+            here, there = ctx.Pipe()
+            proc = ctx.Process(target=serve, args=(f"{name}/{i}/{n}" if n > 1 else name,
+                                                   args.duration, args.samples, str(tmp),
+                                                   there))
+            proc.start()
+            there.close()  # the child's end: a peer that dies is then an EOFError here
+            peers.setdefault(name, []).append((proc, here))
+    for proc, conn in (p for ps in peers.values() for p in ps):
         assert conn.recv() == "ready"
+
+
+def time_round(processes, command: str = "round") -> tuple[float, float, float]:
+    """(wall s, CPU s, work CPU s) of one round of a configuration's processes, started
+    together: the longest wall, the sums of CPU and work."""
+    for _, conn in processes:
+        conn.send(command)
+    got = [conn.recv() for _, conn in processes]
+    return (max(g[0] for g in got), sum(g[1] for g in got), sum(g[2] for g in got))
 
 
 def stop_peers(peers: dict) -> None:
     """Ends the processes of :func:`start_peers` (those still there)."""
-    for proc, conn in peers.values():
+    every = [p for ps in peers.values() for p in ps]
+    for proc, conn in every:
         try:
             conn.send("stop")
         except OSError:
             pass
-    for proc, _ in peers.values():
+    for proc, _ in every:
         proc.join(timeout=60)
         if proc.is_alive():
             proc.terminate()
@@ -298,13 +324,11 @@ def main(argv=None) -> int:
         for r in range(args.repeat):
             start_peers(ctx, args, tmp, peers)
             if r == 0:      # an idle cluster's own cost, once
-                for name in CONFIGS[1:]:
-                    peers[name][1].send("idle")
-                    w, c, _ = peers[name][1].recv()
+                for name in CLUSTERS:
+                    w, c, _ = time_round(peers[name], "idle")
                     idle[name] = c / w
             for name in (CONFIGS if r % 2 == 0 else CONFIGS[::-1]):
-                peers[name][1].send("round")
-                w, c, u = peers[name][1].recv()
+                w, c, u = time_round(peers[name])
                 wall[name].append(w)
                 cpu[name].append(c)
                 work[name].append(u)
@@ -341,11 +365,11 @@ def report(args, cpu, wall, work, loads, split) -> None:
     print("  wall = the whole batch, submit to last result; CPU = process_time of the "
           "configuration's process (+ its workers: client, scheduler, nannies, workers); an "
           f"idle cluster costs per second of CPU: {idle}")
-    print(f"  {'':10s} {'wall s':>7s} {'samples/s':>10s} {'CPU s':>7s} {'CPU/sample':>11s}"
+    print(f"  {'':11s} {'wall s':>7s} {'samples/s':>10s} {'CPU s':>7s} {'CPU/sample':>11s}"
           f"   wall / CPU of each round")
     for k in CONFIGS:
         rounds = ", ".join(f"{w:.2f}/{c:.2f}" for w, c in zip(wall[k], cpu[k]))
-        print(f"  {k:10s} {mw[k]:7.3f} {n / mw[k]:10.2f} {mc[k]:7.3f} "
+        print(f"  {k:11s} {mw[k]:7.3f} {n / mw[k]:10.2f} {mc[k]:7.3f} "
               f"{mc[k] / n * 1e3:8.1f} ms   {rounds}")
     print(f"  a direct sample: {split['sample'] * 1e3:.1f} ms CPU = stepping loop "
           f"{split['loop'] * 1e3:.1f} ms + rest of simulate() "
@@ -357,6 +381,11 @@ def report(args, cpu, wall, work, loads, split) -> None:
           f"the machine's ceiling now (two CPU-bound processes against one, after each "
           f"round): {statistics.median(split['ceiling']):.2f}x "
           f"({', '.join(f'{x:.2f}' for x in split['ceiling'])})")
+    own = [d / t for d, t in zip(wall["direct"], wall["2 processes"])]
+    print(f"  the same samples in 2 plain processes at once (every other sample each, no "
+          f"executor) against direct: {mw['direct'] / mw['2 processes']:.2f}x (rounds: "
+          f"{', '.join(f'{x:.2f}' for x in own)}): this work's own ceiling now; 2 workers "
+          f"reach {mw['2 processes'] / mw['2 workers'] * 100:.0f} % of their rate")
     # per round: the two configurations ran one after the other (the order alternates), so
     # the difference of a round's pair carries less of the load's drift than the difference
     # of the two medians, each taken at other moments
