@@ -45,9 +45,9 @@ and kept). A round is timed inside its process. Measures, each over the same ``-
   own cost (its ticks and heartbeats, CPU per second) is printed too.
 
 It also prints where a direct sample's CPU goes: the master's stepping loop (with the
-watcher's chunk copies of the requirements' signals), the rest of ``simulate()`` (the kept FMU instances reset, the
-parameters of the sample's vehicle, the plan, initialization), and the sample's other work
-(scenario and vehicle of the sample, requirement evaluation).
+watcher's chunk copies of the requirements' signals), the rest of ``simulate()`` (the kept
+FMU instances reset, the parameters of the sample's vehicle, the plan, initialization), and
+the sample's other work (scenario and vehicle of the sample, requirement evaluation).
 """
 
 from __future__ import annotations
