@@ -5,7 +5,8 @@ standard's schema (fmi2ModelDescription.xsd: ``fmiVersion``, ``guid``; ``modelId
 of ``CoSimulation``), the schema types of the numbers (fmi2ScalarVariable.xsd and
 fmi2AttributeGroups.xsd: Real ``min``/``max``/``nominal``/``start`` are ``xs:double``,
 Integer and Enumeration ones ``xs:int``, a Boolean ``start`` ``xs:boolean``, as XML Schema
-part 2 writes them), unique variable names (section 2.2.7) and other FMI versions. What the
+part 2 writes them; fmi2Unit.xsd: a ``BaseUnit``'s exponents ``xs:int``, its ``factor`` and
+``offset`` ``xs:double``; ``maxOutputDerivativeOrder`` ``xs:unsignedInt``), unique variable names (section 2.2.7) and other FMI versions. What the
 schema allows is read as FMPy reads it."""
 
 from __future__ import annotations
@@ -219,3 +220,42 @@ def test_a_duplicate_variable_name_is_refused_naming_both_lines():
         parse_description(text.encode())
     assert str(info.value) == (f"variable 'h' (line {second}): the name is already that of "
                                f"the variable of line {first}")
+
+
+@pytest.mark.parametrize("old, new, element, key, value, what", [
+    # ARABIC-INDIC DIGIT ONE: int() reads it as 1; xs:int has ASCII digits only
+    ('<BaseUnit m="1"/>', '<BaseUnit m="\u0661"/>', "BaseUnit", "m", "\u0661",
+     "an integer (xs:int)"),
+    ('<BaseUnit m="1" s="-1"/>', '<BaseUnit m="1" s="-1_0"/>', "BaseUnit", "s", "-1_0",
+     "an integer (xs:int)"),
+    ('<BaseUnit m="1" s="-2"/>', '<BaseUnit m="1" s="-2" factor="infinity"/>', "BaseUnit",
+     "factor", "infinity", "a number (xs:double)"),
+    ('<BaseUnit m="1"/>', '<BaseUnit m="1" offset="1,5"/>', "BaseUnit", "offset", "1,5",
+     "a number (xs:double)"),
+    # xs:unsignedInt: 0 to 4294967295
+    ('<CoSimulation', '<CoSimulation maxOutputDerivativeOrder="4294967296"', "CoSimulation",
+     "maxOutputDerivativeOrder", "4294967296", "an unsigned integer (xs:unsignedInt)"),
+    ('<CoSimulation', '<CoSimulation maxOutputDerivativeOrder="-1"', "CoSimulation",
+     "maxOutputDerivativeOrder", "-1", "an unsigned integer (xs:unsignedInt)"),
+])
+def test_a_units_or_capabilitys_bad_number_names_element_line_and_attribute(
+        old, new, element, key, value, what):
+    text = BALL.replace(old, new, 1)
+    assert text != BALL
+    line = _line_of(text, new)
+    with pytest.raises(DescriptionError) as info:
+        parse_description(text.encode())
+    assert str(info.value) == f"<{element}> (line {line}): {key}={value!r} is not {what}"
+
+
+def test_a_units_and_capabilitys_numbers_in_the_schemas_forms_are_read():
+    text = BALL.replace('<BaseUnit m="1" s="-2"/>',
+                        '<BaseUnit m="+1" s=" -2 " factor="1.5E0" offset="-.25"/>')
+    assert text != BALL
+    text = text.replace('<CoSimulation', '<CoSimulation maxOutputDerivativeOrder="4294967295"')
+    md = parse_description(text.encode())
+    assert md.coSimulation.maxOutputDerivativeOrder == 4294967295
+    unit = md.units["m/s2"]
+    # kg m s A K mol cd rad: metre to the first, second to the minus second
+    assert unit.exponents == (0, 1, -2, 0, 0, 0, 0, 0)
+    assert (unit.factor, unit.offset) == (1.5, -0.25)

@@ -95,7 +95,8 @@ class CoSimulation:
         self.modelIdentifier: str = _required(el, "modelIdentifier")
         for name in _CS_FLAGS:
             setattr(self, name, el.get(name) in ("true", "1"))
-        self.maxOutputDerivativeOrder = _int(el, "maxOutputDerivativeOrder", 0)
+        self.maxOutputDerivativeOrder = _int(el, "maxOutputDerivativeOrder", 0, 0, 2**32 - 1,
+                                             "an unsigned integer (xs:unsignedInt)")
 
 
 class Unknown:
@@ -365,19 +366,27 @@ def _check_start(text: str, kind: str, name: str, sv) -> None:
         _number(text, kind, "start", name, sv)
 
 
-def _int(el, key: str, default: int) -> int:
-    text = el.get(key)
-    try:
-        return int(text) if text not in (None, "") else default
-    except ValueError:
-        raise DescriptionError(f"<{el.tag}> (line {el.sourceline}): {key}={text!r} is not "
-                               "an integer") from None
+def _int(el, key: str, default: int, low: int = _INT_RANGE[0], high: int = _INT_RANGE[1],
+         what: str = "an integer (xs:int)") -> int:
+    """Attribute ``key`` of ``el`` as an integer in ``low``..``high`` (``xs:int`` by default;
+    ``default`` when absent)."""
+    return int(_schema_number(el, key, _XS_INT, what, default, (low, high)))
 
 
 def _float(el, key: str, default: float) -> float:
+    """Attribute ``key`` of ``el`` as an ``xs:double`` (``default`` when absent)."""
+    return float(_schema_number(el, key, _XS_DOUBLE, "a number (xs:double)", default))
+
+
+def _schema_number(el, key: str, pattern, what: str, default, bounds=None):
+    """The text of ``el``'s attribute ``key`` when it matches the schema type's ``pattern``
+    (ASCII digits only: int() and float() also take other scripts' digits and ``1_0``),
+    ``default`` when it is absent or empty, else a located error."""
     text = el.get(key)
-    try:
-        return float(text) if text not in (None, "") else default
-    except ValueError:
+    if text in (None, ""):
+        return default
+    s = text.strip()
+    if not pattern.fullmatch(s) or (bounds and not bounds[0] <= int(s) <= bounds[1]):
         raise DescriptionError(f"<{el.tag}> (line {el.sourceline}): {key}={text!r} is not "
-                               "a number") from None
+                               f"{what}")
+    return s
