@@ -230,8 +230,22 @@ def test_a_duplicate_variable_name_is_refused_naming_both_lines():
      "an integer (xs:int)"),
     ('<BaseUnit m="1" s="-2"/>', '<BaseUnit m="1" s="-2" factor="infinity"/>', "BaseUnit",
      "factor", "infinity", "a number (xs:double)"),
-    ('<BaseUnit m="1"/>', '<BaseUnit m="1" offset="1,5"/>', "BaseUnit", "offset", "1,5",
+    ('<BaseUnit m="1"/>', '<BaseUnit m="1" offset="1e1_0"/>', "BaseUnit", "offset", "1e1_0",
      "a number (xs:double)"),
+    # an empty value is no number (only a missing one takes the default)
+    ('<BaseUnit m="1"/>', '<BaseUnit m=""/>', "BaseUnit", "m", "", "an integer (xs:int)"),
+    ('<BaseUnit m="1"/>', '<BaseUnit m="2147483648"/>', "BaseUnit", "m", "2147483648",
+     "an integer (xs:int)"),
+    # more digits than int() reads (4300): out of range, not an internal error
+    ('<BaseUnit m="1"/>', f'<BaseUnit m="{"9" * 5000}"/>', "BaseUnit", "m", "9" * 5000,
+     "an integer (xs:int)"),
+    # NO-BREAK SPACE: str.strip() removes it, XML's whitespace collapse does not
+    ('<BaseUnit m="1"/>', '<BaseUnit m="1\u00a0"/>', "BaseUnit", "m", "1\u00a0",
+     "an integer (xs:int)"),
+    ('valueReference="3"', 'valueReference="1_0"', "ScalarVariable", "valueReference", "1_0",
+     "an unsigned integer (xs:unsignedInt)"),
+    ('valueReference="3"', 'valueReference="-1"', "ScalarVariable", "valueReference", "-1",
+     "an unsigned integer (xs:unsignedInt)"),
     # xs:unsignedInt: 0 to 4294967295
     ('<CoSimulation', '<CoSimulation maxOutputDerivativeOrder="4294967296"', "CoSimulation",
      "maxOutputDerivativeOrder", "4294967296", "an unsigned integer (xs:unsignedInt)"),
@@ -259,3 +273,47 @@ def test_a_units_and_capabilitys_numbers_in_the_schemas_forms_are_read():
     # kg m s A K mol cd rad: metre to the first, second to the minus second
     assert unit.exponents == (0, 1, -2, 0, 0, 0, 0, 0)
     assert (unit.factor, unit.offset) == (1.5, -0.25)
+
+
+@pytest.mark.parametrize("old, new, message", [
+    ('canHandleVariableCommunicationStepSize="true"',
+     'canHandleVariableCommunicationStepSize="yes"',
+     "<CoSimulation> (line {line}): canHandleVariableCommunicationStepSize='yes' is not a "
+     "boolean (true, false, 1 or 0)"),
+    ('<Unknown index="1"/>', '<Unknown index="\u0661"/>',
+     "<Unknown> (line {line}): no variable of index '\u0661'"),
+    ('<Unknown index="1"/>', '<Unknown index="0_1"/>',
+     "<Unknown> (line {line}): no variable of index '0_1'"),
+    # schema-valid doubles that convert nothing
+    ('<BaseUnit m="1"/>', '<BaseUnit m="1" factor="0"/>',
+     "<BaseUnit> (line {line}) of unit 'm': factor='0', offset=None is no conversion (a "
+     "finite, non-zero factor and a finite offset)"),
+    ('<BaseUnit m="1"/>', '<BaseUnit m="1" factor="NaN"/>',
+     "<BaseUnit> (line {line}) of unit 'm': factor='NaN', offset=None is no conversion (a "
+     "finite, non-zero factor and a finite offset)"),
+    ('<BaseUnit m="1"/>', '<BaseUnit m="1" offset="-INF"/>',
+     "<BaseUnit> (line {line}) of unit 'm': factor=None, offset='-INF' is no conversion (a "
+     "finite, non-zero factor and a finite offset)"),
+])
+def test_a_flag_index_or_unit_conversion_that_is_no_such_thing_is_refused(old, new, message):
+    text = BALL.replace(old, new, 1)
+    assert text != BALL
+    with pytest.raises(DescriptionError) as info:
+        parse_description(text.encode())
+    assert str(info.value) == message.format(line=_line_of(text, new))
+
+
+def test_the_schemas_blanks_and_forms_are_read_where_pythons_differ():
+    # XML's collapse removes tab, newline, carriage return and space at the ends; a
+    # list (dependencies) is separated by them; the flag's xs:boolean forms
+    text = BALL.replace('canHandleVariableCommunicationStepSize="true"',
+                        'canHandleVariableCommunicationStepSize="\t1 "')
+    text = text.replace('valueReference="3"', 'valueReference=" +03\t"')
+    text = text.replace('<Unknown index="1"/>', '<Unknown index=" 1" dependencies="\t5\n 6 "/>')
+    assert text.count("\t") == 3
+    md = parse_description(text.encode())
+    assert md.coSimulation.canHandleVariableCommunicationStepSize is True
+    assert md.variables["e"].valueReference == 3
+    first = md.outputs[0]
+    assert first.variable.name == "h"
+    assert [v.name for v in first.dependencies] == ["g", "e"]

@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import hashlib
 import io
+import math
 import re
 import threading
 import zipfile
@@ -72,6 +73,10 @@ _XS_DOUBLE = re.compile(r"[+-]?([0-9]+(\.[0-9]*)?|\.[0-9]+)([eE][+-]?[0-9]+)?|[+
 _XS_INT = re.compile(r"[+-]?[0-9]+")
 _XS_BOOLEAN = ("true", "false", "1", "0")
 _INT_RANGE = (-2**31, 2**31 - 1)
+_UINT_RANGE = (0, 2**32 - 1)
+#: what whiteSpace="collapse" removes at the ends (str.strip() also takes NBSP, NEL, ...)
+_XML_BLANKS = " \t\n\r"
+_XML_LIST = re.compile(r"[ \t\n\r]+")
 
 
 class DescriptionError(Exception):
@@ -94,8 +99,8 @@ class CoSimulation:
     def __init__(self, el):
         self.modelIdentifier: str = _required(el, "modelIdentifier")
         for name in _CS_FLAGS:
-            setattr(self, name, el.get(name) in ("true", "1"))
-        self.maxOutputDerivativeOrder = _int(el, "maxOutputDerivativeOrder", 0, 0, 2**32 - 1,
+            setattr(self, name, _flag(el, name))
+        self.maxOutputDerivativeOrder = _int(el, "maxOutputDerivativeOrder", 0, *_UINT_RANGE,
                                              "an unsigned integer (xs:unsignedInt)")
 
 
@@ -254,10 +259,16 @@ def _units(root) -> dict[str, UnitDefinition]:
     for u in root.iterfind("UnitDefinitions/Unit"):
         b = u.find("BaseUnit")
         name = u.get("name")
+        factor = _float(b, "factor", 1.0) if b is not None else 1.0
+        offset = _float(b, "offset", 0.0) if b is not None else 0.0
+        if factor == 0 or not math.isfinite(factor) or not math.isfinite(offset):
+            # schema-valid (INF, NaN, 0) but no unit: the master divides by the factor
+            raise DescriptionError(f"<BaseUnit> (line {b.sourceline}) of unit '{name}': factor="
+                                   f"{b.get('factor')!r}, offset={b.get('offset')!r} is no "
+                                   "conversion (a finite, non-zero factor and a finite offset)")
         out[name] = UnitDefinition(
             name, tuple(_int(b, k, 0) for k in BASE_UNITS) if b is not None else None,
-            _float(b, "factor", 1.0) if b is not None else 1.0,
-            _float(b, "offset", 0.0) if b is not None else 0.0)
+            factor, offset)
     return out
 
 
@@ -286,11 +297,8 @@ def _record(sv, types: dict, units: dict) -> VariableRecord:
             raise DescriptionError(
                 f"variable '{name}' (line {sv.sourceline}) has an illegal combination of "
                 f"causality='{causality}' and variability='{variability}'") from None
-    try:
-        vr = int(a.get("valueReference"))
-    except (TypeError, ValueError):
-        raise DescriptionError(f"variable '{name}' (line {sv.sourceline}): valueReference "
-                               f"{a.get('valueReference')!r} is not a number") from None
+    _required(sv, "valueReference")
+    vr = _int(sv, "valueReference", None, *_UINT_RANGE, "an unsigned integer (xs:unsignedInt)")
     real = t == "Real"
 
     def attr(key: str, of_variable: bool = True):
@@ -313,7 +321,7 @@ def _record(sv, types: dict, units: dict) -> VariableRecord:
     if start is not None:
         _check_start(start, t, name, sv)
     relative = attr("relativeQuantity")[0] if real else None
-    if relative is not None and relative.strip() not in _XS_BOOLEAN:
+    if relative is not None and relative.strip(_XML_BLANKS) not in _XS_BOOLEAN:
         raise DescriptionError(f"variable '{name}' (line {sv.sourceline}): relativeQuantity="
                                f"{relative!r} is not a boolean (true, false, 1 or 0)")
     return VariableRecord(
@@ -322,32 +330,29 @@ def _record(sv, types: dict, units: dict) -> VariableRecord:
         number("nominal") if real else None,
         start, a.get("description"), declared,
         units.get(unit) if unit else None,
-        relative is not None and relative.strip() in ("true", "1"))
+        relative is not None and relative.strip(_XML_BLANKS) in ("true", "1"))
 
 
 def _unknown(u, variables: list) -> Unknown:
-    def var(index: str):
-        try:
-            i = int(index)
-            if i < 1:
-                raise IndexError
-            return variables[i - 1]
-        except (ValueError, IndexError):
+    def var(index: str | None):
+        # xs:unsignedInt, 1-based
+        s = (index or "").strip(_XML_BLANKS)
+        if not _is_int(s, (1, len(variables))):
             raise DescriptionError(f"<Unknown> (line {u.sourceline}): no variable of index "
-                                   f"{index!r}") from None
+                                   f"{index!r}")
+        return variables[int(s) - 1]
 
     deps = u.get("dependencies")
     return Unknown(var(u.get("index")),
-                   None if deps is None else [var(d) for d in deps.split()])
+                   None if deps is None else [var(d) for d in _XML_LIST.split(deps) if d])
 
 
 def _number(text: str, kind: str, key: str, name, el) -> float:
     """Attribute ``key`` = ``text`` of variable ``name`` (given on element ``el``) as a
     float, refused unless it is of the schema type FMI 2.0 gives it for a ``kind``
     variable: ``xs:double`` for Real, ``xs:int`` for Integer and Enumeration."""
-    s = text.strip()
-    ok = _XS_DOUBLE.fullmatch(s) if kind == "Real" else \
-        _XS_INT.fullmatch(s) and _INT_RANGE[0] <= int(s) <= _INT_RANGE[1]
+    s = text.strip(_XML_BLANKS)
+    ok = _XS_DOUBLE.fullmatch(s) if kind == "Real" else _is_int(s, _INT_RANGE)
     if not ok:
         what = "a number (xs:double)" if kind == "Real" else "a 32-bit integer (xs:int)"
         where = f"line {el.sourceline}" if el.tag == "ScalarVariable" else \
@@ -359,7 +364,7 @@ def _number(text: str, kind: str, key: str, name, el) -> float:
 def _check_start(text: str, kind: str, name: str, sv) -> None:
     """Refuses a ``start`` value that is not of its variable's schema type."""
     if kind == "Boolean":
-        if text.strip() not in _XS_BOOLEAN:
+        if text.strip(_XML_BLANKS) not in _XS_BOOLEAN:
             raise DescriptionError(f"variable '{name}' (line {sv.sourceline}): start="
                                    f"{text!r} is not a boolean (true, false, 1 or 0)")
     elif kind != "String":
@@ -381,12 +386,33 @@ def _float(el, key: str, default: float) -> float:
 def _schema_number(el, key: str, pattern, what: str, default, bounds=None):
     """The text of ``el``'s attribute ``key`` when it matches the schema type's ``pattern``
     (ASCII digits only: int() and float() also take other scripts' digits and ``1_0``),
-    ``default`` when it is absent or empty, else a located error."""
+    ``default`` when it is absent, else a located error (an empty value is no number)."""
     text = el.get(key)
-    if text in (None, ""):
+    if text is None:
         return default
-    s = text.strip()
-    if not pattern.fullmatch(s) or (bounds and not bounds[0] <= int(s) <= bounds[1]):
+    s = text.strip(_XML_BLANKS)
+    if not pattern.fullmatch(s) or (bounds and not _is_int(s, bounds)):
         raise DescriptionError(f"<{el.tag}> (line {el.sourceline}): {key}={text!r} is not "
                                f"{what}")
     return s
+
+
+def _is_int(s: str, bounds: tuple[int, int]) -> bool:
+    """Whether ``s`` is an integer's lexical form (ASCII digits, optional sign) within
+    ``bounds``; its digits are counted before int() reads them, which refuses more than
+    4300 (a ValueError, not a number out of range)."""
+    if not _XS_INT.fullmatch(s) or len(s.lstrip("+-").lstrip("0")) > 20:
+        return False
+    return bounds[0] <= int(s) <= bounds[1]
+
+
+def _flag(el, key: str) -> bool:
+    """Boolean attribute ``key`` of ``el`` (xs:boolean; false when absent)."""
+    text = el.get(key)
+    if text is None:
+        return False
+    s = text.strip(_XML_BLANKS)
+    if s not in _XS_BOOLEAN:
+        raise DescriptionError(f"<{el.tag}> (line {el.sourceline}): {key}={text!r} is not a "
+                               "boolean (true, false, 1 or 0)")
+    return s in ("true", "1")
