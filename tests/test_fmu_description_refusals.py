@@ -254,12 +254,18 @@ def test_a_duplicate_variable_name_is_refused_naming_both_lines():
 ])
 def test_a_units_or_capabilitys_bad_number_names_element_line_and_attribute(
         old, new, element, key, value, what):
+    message, line = _refusal(old, new)
+    assert message == f"<{element}> (line {line}): {key}={value!r} is not {what}"
+
+
+def _refusal(old: str, new: str) -> tuple[str, int]:
+    """(the reader's message, the line of ``new``) for the test FMU's description with its
+    first ``old`` replaced by ``new``, which must be refused."""
     text = BALL.replace(old, new, 1)
     assert text != BALL
-    line = _line_of(text, new)
     with pytest.raises(DescriptionError) as info:
         parse_description(text.encode())
-    assert str(info.value) == f"<{element}> (line {line}): {key}={value!r} is not {what}"
+    return str(info.value), _line_of(text, new)
 
 
 def test_a_units_and_capabilitys_numbers_in_the_schemas_forms_are_read():
@@ -296,11 +302,8 @@ def test_a_units_and_capabilitys_numbers_in_the_schemas_forms_are_read():
      "finite, non-zero factor and a finite offset)"),
 ])
 def test_a_flag_index_or_unit_conversion_that_is_no_such_thing_is_refused(old, new, message):
-    text = BALL.replace(old, new, 1)
-    assert text != BALL
-    with pytest.raises(DescriptionError) as info:
-        parse_description(text.encode())
-    assert str(info.value) == message.format(line=_line_of(text, new))
+    got, line = _refusal(old, new)
+    assert got == message.format(line=line)
 
 
 def test_the_schemas_blanks_and_forms_are_read_where_pythons_differ():

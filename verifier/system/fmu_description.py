@@ -86,7 +86,7 @@ class DescriptionError(Exception):
 def _required(el, key: str) -> str:
     """The text of attribute ``key`` of element ``el``, which FMI 2.0 requires."""
     text = el.get(key)
-    if text is None or not text.strip():
+    if text is None or not text.strip(_XML_BLANKS):
         raise DescriptionError(f"<{el.tag}> (line {el.sourceline}) has no {key} attribute, "
                                "which FMI 2.0 requires")
     return text
@@ -297,8 +297,8 @@ def _record(sv, types: dict, units: dict) -> VariableRecord:
             raise DescriptionError(
                 f"variable '{name}' (line {sv.sourceline}) has an illegal combination of "
                 f"causality='{causality}' and variability='{variability}'") from None
-    _required(sv, "valueReference")
-    vr = _int(sv, "valueReference", None, *_UINT_RANGE, "an unsigned integer (xs:unsignedInt)")
+    _required(sv, "valueReference")   # present: the default below is never taken
+    vr = _int(sv, "valueReference", 0, *_UINT_RANGE, "an unsigned integer (xs:unsignedInt)")
     real = t == "Real"
 
     def attr(key: str, of_variable: bool = True):
