@@ -28,11 +28,12 @@ def _env(**extra) -> dict:
 def test_a_run_imports_no_pint_design_or_plotting(tmp_path):
     """``verify simulate --no-log`` imports only what a run uses: not fmpy (the master reads
     the model description and loads the library itself), nor the SSP or log writer, nor
-    difflib (wanted only for a misspelt name)."""
+    difflib (wanted only for a misspelt name), nor NumPy (no observer reads the points: the
+    chunk storage is ctypes)."""
     scen = tmp_path / "s.yaml"
     scen.write_text("scenario:\n  duration: 0.2 s\n  step: 1 ms\n"
                     "  setpoint: {kind: sine, amplitude: 0.5 m, period: 15 s}\n")
-    heavy = ["pint", "scipy", "control", "matplotlib", "dask", "jinja2", "fmpy", "attr",
+    heavy = ["numpy", "pint", "scipy", "control", "matplotlib", "dask", "jinja2", "fmpy", "attr",
              "verifier.design", "verifier.requirements", "verifier.report",
              "verifier.fmubuild.builder", "verifier.system.ssp_write", "verifier.log.writer",
              "difflib"]
@@ -47,12 +48,13 @@ def test_a_run_imports_no_pint_design_or_plotting(tmp_path):
 def test_a_run_on_the_default_system_imports_neither_fmpy_nor_the_builder(tmp_path):
     """Without ``--ssp`` a run checks the cached build of the default FMUs (its key hashes the
     FMI headers fmpy ships and the installed versions): that check imports neither fmpy, nor
-    the FMU builder, nor ``importlib.metadata``."""
+    the FMU builder, nor ``importlib.metadata``, nor NumPy."""
     default_ssp()  # the cache is built (or already there): this run only checks it
     scen = tmp_path / "s.yaml"
     scen.write_text("scenario:\n  duration: 0.2 s\n  step: 1 ms\n"
                     "  setpoint: {kind: sine, amplitude: 0.5 m, period: 15 s}\n")
-    heavy = ["fmpy", "attr", "verifier.fmubuild.builder", "importlib.metadata", "email"]
+    heavy = ["numpy", "fmpy", "attr", "verifier.fmubuild.builder", "importlib.metadata",
+             "email"]
     code = ("import sys, json\nfrom verifier.cli import main\n"
             f"rc = main(['simulate', {str(scen)!r}, '--no-log'])\n"
             f"print(json.dumps([rc, [m for m in {heavy!r} if m in sys.modules]]))\n")

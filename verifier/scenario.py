@@ -35,8 +35,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from . import units
 from .errors import InputError
 from .master.schemes import DEFAULT_SCHEME, SCHEMES as _SCHEMES, scheme_named
@@ -78,6 +76,8 @@ class Setpoint:
 
     def value(self, t):
         """x_ref at time(s) ``t`` [s] -> [m]; accepts a scalar or a numpy array."""
+        import numpy as np   # here: parsing a scenario for a run does without it
+
         t = np.asarray(t, dtype=float)
         p = self.params
         if self.kind == "constant":
@@ -113,6 +113,8 @@ class Push:
 
     def value(self, t):
         """The force in N at time(s) ``t`` in s: a float for a scalar ``t``, else an array."""
+        import numpy as np   # here: parsing a scenario for a run does without it
+
         t = np.asarray(t, dtype=float)
         tol = PULSE_TOLERANCE * (1.0 + np.abs(t))
         on = (t >= self.time - tol) & (t < self.time + self.duration - tol)

@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
-import numpy as np
+if TYPE_CHECKING:   # NumPy only where signals exist: a run without them does without it
+    import numpy as np
 
 
 @dataclass
@@ -29,6 +31,8 @@ class Signal:
 
     def at(self, time: float):
         """Value at the communication point nearest to ``time`` [s]."""
+        import numpy as np
+
         i = int(np.argmin(np.abs(self.t - time)))
         return self.values[i]
 

@@ -165,7 +165,7 @@ class CKernel:
                 c.vr_in[j] = ctypes.addressof(b.vr_in)
                 c.n_out[j], c.n_in[j] = b.n_out, b.n_in
                 c.vals[j] = ctypes.addressof(b.vals)
-                c.chunk[j] = p.chunk[t].ctypes.data
+                c.chunk[j] = ctypes.addressof(p.chunk_store[t])
             c.do_step = _fptr(inst.f_doStep)
             before, n_before = _routes(p.before_routes, p.before_routes_tf)
             self._keep.append(before)

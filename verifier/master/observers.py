@@ -21,8 +21,6 @@ only evaluated, once a judge says every verdict is decided.
 
 from __future__ import annotations
 
-import numpy as np
-
 from .plan import TYPES
 
 
@@ -53,7 +51,7 @@ class Recorder(Observer):
     preallocated for the whole run."""
 
     def __init__(self):
-        self.record: dict[str, dict[str, np.ndarray]] = {}
+        self.record: dict[str, dict] = {}   #: NumPy arrays
 
     @staticmethod
     def row_bytes(plan) -> int:
@@ -61,6 +59,8 @@ class Recorder(Observer):
 
     def started(self, run) -> None:
         """Preallocates the arrays of every component's fields for the ``run.n + 1`` points."""
+        import numpy as np   # here: a run without observers of its points does without
+
         from .plan import _NP
         for p in run.plans:
             self.record[p.name] = {t: np.zeros((run.n + 1, p.chunk[t].shape[1]), dtype=_NP[t])
@@ -77,6 +77,8 @@ class Recorder(Observer):
     def signals(self, run, n_rows: int) -> dict:
         """The first ``n_rows`` recorded points as ``{'component.variable': Signal}``, time in s,
         values in each variable's (SI) unit."""
+        import numpy as np   # here: a run without observers of its points does without
+
         from ..log.data import Signal
 
         out = {}
@@ -142,11 +144,13 @@ class StopWhenDecided(Observer):
     def __init__(self, names, judge, reason: str = "every verdict decided"):
         self.names, self.judge, self.reason = list(names), judge, reason
         self.columns: dict[str, tuple] = {}
-        self.data: dict[str, np.ndarray] = {}
+        self.data: dict = {}   #: NumPy arrays
         self.t, self.k = None, 0
 
     def started(self, run) -> None:
         """Finds each signal's chunk column and preallocates its ``run.n + 1`` points."""
+        import numpy as np   # here: a run without observers of its points does without
+
         from .plan import _NP
         wanted = set(self.names)
         for p in run.plans:

@@ -17,16 +17,17 @@ from __future__ import annotations
 import ctypes
 from dataclasses import dataclass, field
 
-import numpy as np
-
 from ..errors import InputError
 from ..names import did_you_mean
 from .fmu import FMUInstance
 from .status import RunStatus
 
 _CT = {"Real": ctypes.c_double, "Integer": ctypes.c_int, "Boolean": ctypes.c_int}
-_NP = {"Real": np.float64, "Integer": np.int64, "Boolean": np.bool_}
-_CHUNK_NP = {"Real": np.float64, "Integer": np.int32, "Boolean": np.int32}
+# NumPy dtypes by name: a run without observers of its points never imports NumPy (some
+# 50 ms of a 0.3 s ``verify simulate --no-log``), so the chunk storage below is ctypes
+_NP = {"Real": "float64", "Integer": "int64", "Boolean": "bool"}
+_NP_SIZE = {"Real": 8, "Integer": 8, "Boolean": 1}
+_CHUNK_NP = {"Real": "float64", "Integer": "int32", "Boolean": "int32"}
 TYPES = ("Real", "Integer", "Boolean")
 
 
@@ -81,7 +82,11 @@ class CompPlan:
     before_routes: list = field(default_factory=list)  #: applied just before this one steps
     start_routes_tf: list = field(default_factory=list)
     before_routes_tf: list = field(default_factory=list)
-    chunk: dict[str, np.ndarray] = field(default_factory=dict)   #: see allocate_chunk
+    #: ctypes storage of the chunk rows per type, see allocate_chunk
+    chunk_store: dict[str, ctypes.Array] = field(default_factory=dict)
+    _rows: int = field(default=0, init=False, repr=False)
+    _chunk: dict | None = field(default=None, init=False, repr=False)
+    _views: dict | None = field(default=None, init=False, repr=False)
 
     @property
     def real(self) -> TypedBuffer:
@@ -107,17 +112,38 @@ class CompPlan:
 
     def row_bytes(self) -> int:
         """Bytes of one recorded communication point of this component."""
-        return sum((b.n_out + b.n_in) * np.dtype(_NP[t]).itemsize
-                   for t, b in self.buffers.items())
+        return sum((b.n_out + b.n_in) * _NP_SIZE[t] for t, b in self.buffers.items())
 
     def allocate_chunk(self, n_rows: int) -> None:
-        """Chunk arrays: ``n_rows`` communication points of ``[outputs..., inputs...]`` per
+        """Chunk storage: ``n_rows`` communication points of ``[outputs..., inputs...]`` per
         type, as the buffers hold them (float64, and int32 for Integers and Booleans). The
-        loop writes them; the observers read them after each chunk."""
-        self.chunk = {t: np.zeros((n_rows, self.buffers[t].n_out + self.buffers[t].n_in),
-                                  dtype=_CHUNK_NP[t]) for t in TYPES}
-        self._views = {t: np.ctypeslib.as_array(self.buffers[t].vals)
-                       if self.chunk[t].shape[1] else None for t in TYPES}
+        loop writes it; the observers read it after each chunk through :attr:`chunk`."""
+        self._rows = n_rows
+        self.chunk_store = {t: (_CT[t] * (n_rows * (self.buffers[t].n_out
+                                                    + self.buffers[t].n_in)))()
+                            for t in TYPES}
+        self._chunk = self._views = None
+
+    @property
+    def chunk(self) -> dict:
+        """The chunk storage as NumPy arrays ``(rows, outputs + inputs)`` per type (views, no
+        copy), made at first use: only an observer of the points imports NumPy."""
+        if self._chunk is None:
+            import numpy as np
+
+            self._chunk = {t: np.frombuffer(store, dtype=_CHUNK_NP[t]).reshape(
+                self._rows, self.buffers[t].n_out + self.buffers[t].n_in)
+                for t, store in self.chunk_store.items()}
+        return self._chunk
+
+    def _value_views(self) -> dict:
+        # NumPy views of the value buffers, for the Python loop's row copies
+        if self._views is None:
+            import numpy as np
+
+            self._views = {t: np.ctypeslib.as_array(self.buffers[t].vals)
+                           if self.chunk[t].shape[1] else None for t in TYPES}
+        return self._views
 
     def route_start(self) -> None:
         """Apply the start routes: the inputs that take their sources' outputs at t_k.
@@ -137,13 +163,19 @@ class CompPlan:
 
     def capture(self, row: int) -> None:
         """Copy the values held now into chunk row ``row``."""
-        for t, view in self._views.items():
-            if view is not None:
-                self.chunk[t][row] = view
+        if not 0 <= row < self._rows:
+            raise IndexError(f"chunk row {row} of {self._rows}")
+        for t in TYPES:
+            vals = self.buffers[t].vals
+            size = ctypes.sizeof(vals)
+            if size:
+                ctypes.memmove(ctypes.addressof(self.chunk_store[t]) + row * size,
+                               vals, size)
 
     def capturer(self, k_first: int):
         """A fast equivalent of ``capture(k - k_first)`` for the loop: ``f(k)``."""
-        pairs = [(self.chunk[t], view) for t, view in self._views.items() if view is not None]
+        pairs = [(self.chunk[t], view) for t, view in self._value_views().items()
+                 if view is not None]
 
         def capture(k):
             row = k - k_first
