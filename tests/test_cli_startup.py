@@ -20,8 +20,11 @@ def _python(code: str, cwd, env) -> list:
 
 
 def _env(**extra) -> dict:
+    # the compiled kernel whatever the caller chose: the Python reference loop copies rows
+    # through NumPy views
     env = {k: v for k, v in os.environ.items()
-           if k not in ("OPENBLAS_NUM_THREADS", "GOTO_NUM_THREADS", "OMP_NUM_THREADS")}
+           if k not in ("OPENBLAS_NUM_THREADS", "GOTO_NUM_THREADS", "OMP_NUM_THREADS",
+                        "VERIFIER_KERNEL")}
     return {**env, **extra}
 
 
@@ -43,6 +46,26 @@ def test_a_run_imports_no_pint_design_or_plotting(tmp_path):
             f"print(json.dumps([rc, [m for m in {heavy!r} if m in sys.modules]]))\n")
     rc, loaded = _python(code, tmp_path, _env())
     assert rc == 0 and loaded == []
+
+
+def test_a_logged_run_imports_no_numpy(tmp_path):
+    """``verify simulate --log`` with the compiled kernel: the records are filled by C from
+    the kernel's ctypes chunk storage, so NumPy (and the rest of the heavy list) stays out;
+    the log is complete."""
+    scen = tmp_path / "s.yaml"
+    scen.write_text("scenario:\n  duration: 0.2 s\n  step: 1 ms\n"
+                    "  setpoint: {kind: sine, amplitude: 0.5 m, period: 15 s}\n")
+    heavy = ["numpy", "pint", "scipy", "fmpy", "mcap", "google.protobuf"]
+    code = ("import sys, json\nfrom verifier.cli import main\n"
+            f"rc = main(['simulate', {str(scen)!r}, '--ssp', {str(default_ssp())!r}, "
+            f"'--log', {str(tmp_path / 'r.mcap')!r}])\n"
+            f"print(json.dumps([rc, [m for m in {heavy!r} if m in sys.modules]]))\n")
+    rc, loaded = _python(code, tmp_path, _env())
+    assert rc == 0 and loaded == []
+    from verifier.log import read_log
+
+    log = read_log(tmp_path / "r.mcap")
+    assert log.status == "completed" and len(log["plant.theta"]) == 201
 
 
 def test_a_run_on_the_default_system_imports_neither_fmpy_nor_the_builder(tmp_path):

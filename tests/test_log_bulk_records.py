@@ -1,10 +1,12 @@
-"""The chunk-at-once path of the log writer (``LogWriter.write_chunk``: records written through
-strided views of a kept buffer, the message index of a full chunk kept) against the
-message-at-a-time path (``Channel.write``: one NumPy structured record per message), and the
-MessageIndex records against the chunks they index, parsed by the ``mcap`` package."""
+"""The chunk-at-once path of the log writer (``LogWriter.write_chunk``: records written by the
+compiled fill, or through strided NumPy views of a kept buffer, the message index of a full
+chunk kept) against the message-at-a-time path (``Channel.write``: one NumPy structured record
+per message), the two fills against each other byte for byte, and the MessageIndex records
+against the chunks they index, parsed by the ``mcap`` package."""
 
 from __future__ import annotations
 
+import ctypes
 import struct
 
 import lz4.frame
@@ -42,8 +44,11 @@ def _data(rng, n):
     return [wide, narrow, flags]
 
 
-def _chunked(path, data, pieces, event_at=None, compression="lz4"):
-    w = LogWriter(path, compression=compression)
+FILLS = ["c", "numpy"]
+
+
+def _chunked(path, data, pieces, event_at=None, compression="lz4", fill="c"):
+    w = LogWriter(path, compression=compression, fill=fill)
     chans = [w.channel(name, f) for name, f in (("wide", WIDE), ("narrow", NARROW),
                                                  ("flags", FLAGS))]
     k0 = 0
@@ -117,13 +122,15 @@ def _check_message_indexes(path) -> int:
     return total
 
 
+@pytest.mark.parametrize("fill", FILLS)
 @pytest.mark.parametrize("compression", ["lz4", "zstd", "none"])
-def test_chunks_equal_messages_written_one_by_one(tmp_path, compression):
+def test_chunks_equal_messages_written_one_by_one(tmp_path, compression, fill):
     rng = np.random.default_rng(5)
     n = 1024 * 2 + 300
     data = _data(rng, n)
     # full chunks of 1024 (the kept index), a short last one (an index built for it)
-    _chunked(tmp_path / "bulk.mcap", data, [1024, 1024, 300], compression=compression)
+    _chunked(tmp_path / "bulk.mcap", data, [1024, 1024, 300], compression=compression,
+             fill=fill)
     _one_by_one(tmp_path / "single.mcap", data, n)
     bulk, single = _messages(tmp_path / "bulk.mcap"), _messages(tmp_path / "single.mcap")
     assert len(bulk) == 3 * n
@@ -141,10 +148,11 @@ def test_chunks_equal_messages_written_one_by_one(tmp_path, compression):
         assert [d.b0, d.b1] == (bools[k] != 0).tolist()
 
 
-def test_an_event_inside_a_chunk_is_indexed_with_it(tmp_path):
+@pytest.mark.parametrize("fill", FILLS)
+def test_an_event_inside_a_chunk_is_indexed_with_it(tmp_path, fill):
     rng = np.random.default_rng(6)
     data = _data(rng, 3000)
-    _chunked(tmp_path / "e.mcap", data, [1024, 1024, 952], event_at=1500)
+    _chunked(tmp_path / "e.mcap", data, [1024, 1024, 952], event_at=1500, fill=fill)
     assert _check_message_indexes(tmp_path / "e.mcap") == 3 * 3000 + 2   # /events and /log
     d = read_log(tmp_path / "e.mcap")
     assert [(e.kind, e.time) for e in d.events] == [("warning", 1500 * H)]
@@ -154,12 +162,91 @@ def test_an_event_inside_a_chunk_is_indexed_with_it(tmp_path):
     np.testing.assert_array_equal(d["narrow.y"].t, np.arange(3000) * H)
 
 
-def test_rows_past_the_first_chunk_size_grow_the_buffer(tmp_path):
+@pytest.mark.parametrize("fill", FILLS)
+def test_rows_past_the_first_chunk_size_grow_the_buffer(tmp_path, fill):
     # the master's last chunk holds one point more than the others (the final point)
     rng = np.random.default_rng(7)
     data = _data(rng, 1024 + 1025)
-    _chunked(tmp_path / "g.mcap", data, [1024, 1025])
+    _chunked(tmp_path / "g.mcap", data, [1024, 1025], fill=fill)
     assert _check_message_indexes(tmp_path / "g.mcap") == 3 * 2049
     d = read_log(tmp_path / "g.mcap")
     np.testing.assert_array_equal(d["wide.r19"].values, data[0][0][:, 19])
     assert list(d["wide.r0"].t[-2:]) == [2047 * H, 2048 * H]
+
+
+def _chunk_records(path) -> list[bytes]:
+    # every Chunk and MessageIndex record of the file, uncompressed: all of it but the
+    # metadata (whose wallclock record differs from run to run)
+    with open(path, "rb") as f:
+        out = []
+        for r in StreamReader(f, emit_chunks=True).records:
+            if isinstance(r, Chunk):
+                out.append(_decompress(r))
+            elif isinstance(r, MessageIndex):
+                out.append(repr((r.channel_id, r.records)).encode())
+    return out
+
+
+def _as_storage(cols):
+    # one channel's columns as the master hands them over: flat ctypes arrays of rows
+    # (doubles, C ints, C ints)
+    return [(ct * a.size).from_buffer_copy(np.ascontiguousarray(a, dt).tobytes())
+            for a, ct, dt in zip(cols, (ctypes.c_double, ctypes.c_int, ctypes.c_int),
+                                 (np.float64, np.int32, np.int32))]
+
+
+def test_the_compiled_fill_writes_the_reference_fills_bytes(tmp_path):
+    """The compiled record fill (``records.c``) and the NumPy reference give the same chunks,
+    message indexes included, for odd values (NaN payloads, -0, huge and tiny doubles, the
+    int32 range, Booleans other than 0 and 1), an event inside a chunk, a chunk that grows
+    the buffer, and a time step whose t0 + k h rounds (h = 0.1)."""
+    rng = np.random.default_rng(8)
+    data = _data(rng, 3100)
+    for name, pieces, event in (("a", [1024, 1024, 1052], 2000), ("b", [7, 1024, 1025], None)):
+        for fill in FILLS:
+            w = LogWriter(tmp_path / f"{name}-{fill}.mcap", fill=fill)
+            chans = [w.channel(n, f) for n, f in (("wide", WIDE), ("narrow", NARROW),
+                                                   ("flags", FLAGS))]
+            k0 = 0
+            for rows in pieces:
+                if event is not None and k0 <= event < k0 + rows:
+                    w.event(event * 0.1, "warning", "wide", "inside")
+                w.write_chunk(0.25, 0.1, k0, rows, [(ch, *(c[k0:] for c in cols))
+                                                    for ch, cols in zip(chans, data)])
+                k0 += rows
+            w.close({"status": "completed"})
+        c, ref = (_chunk_records(tmp_path / f"{name}-{f}.mcap") for f in FILLS)
+        assert len(c) == len(ref) > 3 and c == ref
+
+
+def test_the_masters_storage_gives_the_same_log_as_arrays(tmp_path):
+    """The master hands over its ctypes chunk storage, not arrays: both fills read it as they
+    read NumPy arrays of the same rows."""
+    rng = np.random.default_rng(9)
+    data = _data(rng, 1500)
+    for fill in FILLS:
+        for form in ("arrays", "storage"):
+            w = LogWriter(tmp_path / f"{fill}-{form}.mcap", fill=fill)
+            chans = [w.channel(n, f) for n, f in (("wide", WIDE), ("narrow", NARROW),
+                                                   ("flags", FLAGS))]
+            for k0, rows in ((0, 1024), (1024, 476)):
+                part = [[c[k0:k0 + rows] for c in cols] for cols in data]
+                if form == "storage":
+                    part = [_as_storage(cols) for cols in part]
+                w.write_chunk(0.0, H, k0, rows, [(ch, *cols) for ch, cols in zip(chans, part)])
+            w.close({"status": "completed"})
+    logs = {p.stem: _chunk_records(p) for p in tmp_path.glob("*.mcap")}
+    assert len(logs) == 4 and all(v == logs["numpy-arrays"] for v in logs.values())
+
+
+@pytest.mark.parametrize("fill", FILLS)
+def test_storage_too_short_for_the_rows_is_refused(tmp_path, fill):
+    """Fewer rows in the storage than the chunk asks for is an error, never a read past its
+    end."""
+    w = LogWriter(tmp_path / "s.mcap", fill=fill)
+    ch = w.channel("narrow", NARROW)
+    short = (ctypes.c_double * 10)()
+    none = (ctypes.c_int * 0)()
+    with pytest.raises(ValueError):
+        w.write_chunk(0.0, H, 0, 11, [(ch, short, none, none)])
+    w.close()

@@ -58,15 +58,17 @@ def test_two_processes_write_identical_logs(tmp_path):
         assert str(path).encode() not in outside
     if not (FMUS_DIR / "build" / SSP_NAME).is_file():
         # the default system came from the cache: one folder, nothing half-built left
-        # (and the compiled stepping kernel: one folder holding only the library; and the
-        # FMU crash handler's library, built there too: crash-<key>.so)
+        # (and the compiled stepping kernel and the log's record fill: one folder each
+        # holding only the library; and the FMU crash handler's library, built there too:
+        # crash-<key>.so)
         entries = sorted(p.name for p in (cache / "balance-verifier").iterdir()
                          if not (p.name.startswith("crash-") and p.name.endswith(".so")))
-        assert len(entries) == 2 and entries[0].startswith("fmus-"), entries
-        assert entries[1].startswith("kernel-"), entries
+        assert len(entries) == 3 and entries[0].startswith("fmus-"), entries
+        assert entries[1].startswith("kernel-") and entries[2].startswith("records-"), entries
         assert (cache / "balance-verifier" / entries[0] / SSP_NAME).is_file()
-        kernel = [p.name for p in (cache / "balance-verifier" / entries[1]).iterdir()]
-        assert kernel == ["vkernel.so"], kernel
+        for folder, lib in ((entries[1], "vkernel.so"), (entries[2], "vrecords.so")):
+            built = [p.name for p in (cache / "balance-verifier" / folder).iterdir()]
+            assert built == [lib], built
 
 
 def test_cache_build_is_atomic_when_another_process_wins(tmp_path, monkeypatch):

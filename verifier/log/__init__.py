@@ -9,7 +9,7 @@ from .data import Event, LogData, Signal
 
 __all__ = ["Event", "LogData", "Signal", "read_log", "LogWriter", "Field", "Channel"]
 
-_LAZY = {"read_log": "reader", "LogWriter": "writer", "Field": "writer", "Channel": "writer"}
+_LAZY = {"read_log": "reader", "LogWriter": "writer", "Field": "writer", "Channel": "channel"}
 
 
 def __getattr__(name: str):

@@ -4,14 +4,14 @@ The ``mcap`` package's :class:`mcap.writer.Writer` frames each message in Python
 ``add_message`` call, index bookkeeping and a ``struct`` pack per message), which costs more
 than the whole simulation step. The run log's messages have one fixed byte layout per channel
 (:mod:`verifier.log.protobuf`), so a chunk's Message records are built at once
-(:mod:`verifier.log.records`), and this module only adds what MCAP puts around them: the
-Chunk record (compressed, CRC of the uncompressed records), one MessageIndex per channel and
-chunk, and at the end the summary (schemas, channels, statistics, chunk and metadata
-indexes, summary offsets) and the footer with its CRC. The records are serialised by
-:mod:`verifier.log.mcap_records` (checked byte for byte against the ``mcap`` package's record
-classes); a chunk's compressed data is written as it is, not copied into a record first. The
-files are checked against the ``mcap`` reader with CRC validation in
-``tests/test_log_mcap.py``.
+(:mod:`verifier.log.records_c`, or :mod:`verifier.log.records` with NumPy), and this module
+only adds what MCAP puts around them: the Chunk record (compressed, CRC of the uncompressed
+records), one MessageIndex per channel and chunk, and at the end the summary (schemas,
+channels, statistics, chunk and metadata indexes, summary offsets) and the footer with its CRC.
+The records are serialised by :mod:`verifier.log.mcap_records` (checked byte for byte against
+the ``mcap`` package's record classes); a chunk's compressed data is written as it is, not
+copied into a record first. The files are checked against the ``mcap`` reader with CRC
+validation in ``tests/test_log_mcap.py``.
 
 Chunk compression: ``lz4`` (an LZ4 frame, as the ``mcap`` package writes it), ``zstd`` or
 none (``""``), all three read by Foxglove and the ``mcap`` readers. Measured on the closed
@@ -24,18 +24,22 @@ for much CPU.
 from __future__ import annotations
 
 import struct
+import sys
 import zlib
-
-import numpy as np
+from array import array
 
 from . import mcap_records as rec
 
 MAGIC = b"\x89MCAP0\r\n"
 #: Message record header: opcode u8, record length u64, channel id u16, sequence u32,
 #: log_time u64, publish_time u64 (little endian, no padding)
-MESSAGE_HEADER = np.dtype([("op", "u1"), ("length", "<u8"), ("channel", "<u2"),
-                           ("sequence", "<u4"), ("log_time", "<u8"), ("publish_time", "<u8")])
 _MSG_HEAD = struct.Struct("<BQHIQQ")
+MESSAGE_HEADER_SIZE = _MSG_HEAD.size
+#: byte offset of each header field
+MESSAGE_OFFSETS = {"op": 0, "length": 1, "channel": 9, "sequence": 11, "log_time": 15,
+                   "publish_time": 23}
+_MESSAGE_FIELDS = [("op", "u1"), ("length", "<u8"), ("channel", "<u2"), ("sequence", "<u4"),
+                   ("log_time", "<u8"), ("publish_time", "<u8")]
 #: Chunk record up to its compression name: opcode, record length, message start and end
 #: time, uncompressed size, uncompressed CRC, length of the compression name
 _CHUNK_HEAD = struct.Struct("<BQQQQII")
@@ -51,15 +55,25 @@ def message_record(channel: int, sequence: int, log_time: int, data: bytes) -> b
                           log_time) + data
 
 
-def message_indexes(indexes: dict[int, tuple[np.ndarray, np.ndarray]]) -> tuple[bytes, dict]:
+def message_header_dtype():
+    """The Message record header as a NumPy structured dtype (for the NumPy record fill)."""
+    import numpy as np
+
+    return np.dtype(_MESSAGE_FIELDS)
+
+
+def message_indexes(indexes: dict) -> tuple[bytes, dict]:
     """The MessageIndex records of a chunk, channels in id order, and each one's position
-    in them. ``indexes``: channel id -> (log times, record offsets in the chunk)."""
+    in them. ``indexes``: channel id -> (log times, record offsets in the chunk), sequences
+    of unsigned integers."""
     parts, offsets, pos = [], {}, 0
     for cid in sorted(indexes):
         times, offs = indexes[cid]
-        pairs = np.empty((len(times), 2), dtype="<u8")
-        pairs[:, 0] = times
-        pairs[:, 1] = offs
+        pairs = array("Q", bytes(16 * len(times)))
+        pairs[0::2] = array("Q", times)
+        pairs[1::2] = array("Q", offs)
+        if sys.byteorder == "big":   # the records are little-endian
+            pairs.byteswap()
         body = pairs.tobytes()
         head = INDEX_HEAD.pack(rec.MESSAGE_INDEX, 2 + 4 + len(body), cid, len(body))
         offsets[cid] = pos
@@ -138,15 +152,15 @@ class McapFile:
         self._out(record)
         self._metadata_indexes.append(rec.metadata_index(offset, len(record), name))
 
-    def chunk(self, records, indexes: dict[int, tuple[np.ndarray, np.ndarray]]) -> None:
+    def chunk(self, records, indexes: dict) -> None:
         """Write one chunk holding the Message ``records`` (bytes-like). ``indexes``: channel
-        id -> (log times, offsets of the records inside ``records``), both uint64 arrays in
-        record order; every message of the chunk must be in them."""
+        id -> (log times, offsets of the records inside ``records``), both sequences of
+        unsigned integers in record order; every message of the chunk must be in them."""
         indexes = {cid: ix for cid, ix in indexes.items() if len(ix[0])}
         if not indexes:
             return
-        start = min(int(t.min()) for t, _ in indexes.values())
-        end = max(int(t.max()) for t, _ in indexes.values())
+        start = min(int(min(t)) for t, _ in indexes.values())
+        end = max(int(max(t)) for t, _ in indexes.values())
         body, offsets = message_indexes(indexes)
         self.write_chunk(records, start, end, body, offsets,
                          {cid: len(t) for cid, (t, _) in indexes.items()})

@@ -5,9 +5,10 @@ variable in the channel's order - ``double`` for a Real, ``sfixed32`` for an Int
 Integers are 32-bit), ``bool`` for a Boolean. Every field is always written, even when it
 holds its default value (protobuf parsers accept explicit defaults), and each has a fixed
 width (double: tag + 8 bytes, sfixed32: tag + 4, bool: tag + 1 byte 0 or 1), so every
-message of a channel has the same byte layout: a chunk of messages is one NumPy structured
-array, written without a per-message call, and read back with one ``frombuffer``. Doubles
-are the IEEE bytes, so values (NaN, infinities and -0 included) are bit-exact.
+message of a channel has the same byte layout: a chunk of messages is written without a
+per-message call (:mod:`verifier.log.records_c`) and read back with one NumPy
+``frombuffer``. Doubles are the IEEE bytes, so values (NaN, infinities and -0 included) are
+bit-exact.
 
 The schema is a ``FileDescriptorSet`` (MCAP schema encoding ``protobuf``, Foxglove's native
 one), so Foxglove, the ``mcap`` CLI and ``mcap-protobuf-support`` decode the messages
@@ -20,14 +21,18 @@ description and causality.
 from __future__ import annotations
 
 import re
+from typing import TYPE_CHECKING
 
-import numpy as np
+if TYPE_CHECKING:   # NumPy for the reader and the reference fill; a logged run does without
+    import numpy as np
 
 #: protobuf wire types
 _I64, _I32, _VARINT = 1, 5, 0
 #: FMI type -> (protobuf type name, FieldDescriptorProto type number, wire type, NumPy dtype)
 PROTO_TYPES = {"Real": ("double", 1, _I64, "<f8"), "Integer": ("sfixed32", 15, _I32, "<i4"),
                "Boolean": ("bool", 8, _VARINT, "u1")}
+#: bytes of each value on the wire (after its tag)
+_WIDTH = {"<f8": 8, "<i4": 4, "u1": 1}
 _TYPE_BY_NUMBER = {v[1]: k for k, v in PROTO_TYPES.items()}
 #: FieldDescriptorProto.LABEL_OPTIONAL
 _LABEL_OPTIONAL = 1
@@ -61,23 +66,32 @@ def _varint(n: int) -> bytes:
             return bytes(out)
 
 
+def payload_layout(types: list[str]) -> tuple[list[str], list[int], bytes]:
+    """The byte layout of one message holding ``t`` then fields of FMI ``types``: each value's
+    NumPy-style format (``t`` first) and byte offset, and the message's constant bytes (tags
+    in place, values zero)."""
+    formats, offsets = [], []
+    template = bytearray()
+    for i, ty in enumerate(["Real", *types]):
+        _, _, wire, fmt = PROTO_TYPES[ty]
+        template += _varint(((i + 1) << 3) | wire)
+        formats.append(fmt)
+        offsets.append(len(template))
+        template += bytes(_WIDTH[fmt])
+    return formats, offsets, bytes(template)
+
+
 def payload_dtype(types: list[str]) -> tuple[np.dtype, bytes]:
     """Structured dtype of one message holding ``t`` then fields of FMI ``types``, and the
     message's constant bytes (tags in place, values zero). Value fields are ``v0``, ``v1``...
     (``t`` for the time)."""
-    names, formats, offsets = [], [], []
-    template = bytearray()
-    for i, ty in enumerate(["Real", *types]):
-        _, _, wire, fmt = PROTO_TYPES[ty]
-        tag = _varint(((i + 1) << 3) | wire)
-        template += tag
-        names.append("t" if i == 0 else f"v{i - 1}")
-        formats.append(fmt)
-        offsets.append(len(template))
-        template += bytes(np.dtype(fmt).itemsize)
+    import numpy as np
+
+    formats, offsets, template = payload_layout(types)
+    names = ["t", *(f"v{i}" for i in range(len(types)))]
     dt = np.dtype({"names": names, "formats": formats, "offsets": offsets,
                    "itemsize": len(template)})
-    return dt, bytes(template)
+    return dt, template
 
 
 def _field(number: int, value: int | str | bytes) -> bytes:
@@ -131,6 +145,8 @@ def schema_fields(data: bytes, message: str) -> list[tuple[str, str, int]] | Non
 def decode_fixed(blobs: list[bytes], types: list[str]) -> np.ndarray | None:
     """The messages ``blobs`` as one structured array (fields ``t``, ``v0``...) when every
     one has exactly the fixed layout of :func:`payload_dtype`, else None."""
+    import numpy as np
+
     dt, template = payload_dtype(types)
     joined = b"".join(blobs)
     if len(joined) != len(blobs) * dt.itemsize:

@@ -1,4 +1,6 @@
-"""A chunk's Message records in their byte layout, built once and refilled chunk by chunk.
+"""A chunk's Message records in their byte layout, built once and refilled chunk by chunk, with
+NumPy: the reference fill, which the Python reference loop's logs use (the compiled kernel's
+use :mod:`verifier.log.records_c`, which writes the same bytes without NumPy).
 
 Per communication point the chunk holds one Message record per channel, in the channels'
 order, each with the fixed layout of its channel (:mod:`verifier.log.protobuf`: MCAP message
@@ -18,12 +20,24 @@ offsets are the same every chunk, only the times change.
 
 from __future__ import annotations
 
+import ctypes
+
 import numpy as np
 
-from .mcap_file import INDEX_HEAD, MESSAGE_HEADER
+from .mcap_file import INDEX_HEAD, MESSAGE_HEADER_SIZE
 
 _OP_MESSAGE_INDEX = 0x07
-_HEAD = MESSAGE_HEADER.itemsize
+_HEAD = MESSAGE_HEADER_SIZE
+_DTYPES = (np.float64, np.int32, np.int32)   # the master's chunk storage: Booleans as C ints
+
+
+def _rows(obj, ncols: int, t: int) -> np.ndarray:
+    # a channel's columns of one type as a 2-D array: the master's ctypes chunk storage
+    # (flat, rows of ncols) viewed, an array as it is
+    if isinstance(obj, ctypes.Array):
+        return np.frombuffer(obj, dtype=_DTYPES[t]).reshape(-1, ncols) if ncols else \
+            np.zeros((len(obj), 0), _DTYPES[t])
+    return np.asarray(obj)
 
 
 def _runs(offsets: list[int]) -> list[tuple[int, int, int]]:
@@ -42,7 +56,7 @@ def _runs(offsets: list[int]) -> list[tuple[int, int, int]]:
 
 
 class ChunkRecords:
-    """The records of up to ``cap`` points of ``channels`` (:class:`verifier.log.writer.
+    """The records of up to ``cap`` points of ``channels`` (:class:`verifier.log.channel.
     Channel`, whose fields are ordered Real, Integer, Boolean)."""
 
     def __init__(self, channels, cap: int):
@@ -51,8 +65,9 @@ class ChunkRecords:
         self.offsets, off = [], 0
         for ch in channels:
             self.offsets.append(off)
-            off += ch.dtype.itemsize
+            off += ch.record_size
         self.step = off
+        self._channels = channels
         self.buf = bytearray(b"".join(ch.template for ch in channels) * cap)
         self._views = [self._channel_views(ch, base) for ch, base in zip(channels, self.offsets)]
         self._index = None
@@ -80,19 +95,27 @@ class ChunkRecords:
             first += n
         return seq, times, t, blocks
 
-    def fill(self, ks: np.ndarray, t: np.ndarray, ns: np.ndarray, arrays) -> memoryview:
-        """Write points ``ks`` (times ``t`` [s], log times ``ns``) with ``arrays``, per
-        channel (reals, ints, bools) whose first ``len(ks)`` rows are the points; returns the
-        records' bytes (valid until the next call)."""
-        rows = len(ks)
-        for (seq, times, tv, blocks), cols in zip(self._views, arrays):
+    def fill(self, k0: int, rows: int, t0: float, h: float, zero_ns: int, arrays):
+        """Write points ``k0 .. k0+rows-1`` (t = t0 + k h, stamped ``zero_ns`` + round(t 1e9))
+        with ``arrays``, per channel (reals, ints, bools) whose first ``rows`` rows are the
+        points; returns the records' bytes (valid until the next call) and the points' log
+        times."""
+        if not 0 < rows <= self.cap:
+            raise ValueError(f"{rows} points for a chunk of {self.cap}")
+        ks = np.arange(k0, k0 + rows, dtype=np.int64)
+        t = t0 + ks.astype(np.float64) * h          # as the master's t0 + k * h
+        # time zero + round(t * 1e9), ties to even (as Python's round)
+        ns = np.rint(t * 1e9).astype(np.uint64) + np.uint64(zero_ns)
+        for (seq, times, tv, blocks), cols, ch in zip(self._views, arrays, self._channels):
             seq[:rows] = ks
             times[:rows] = ns[:, None]
             tv[:rows] = t
+            cols = [_rows(c, n, i) for i, (c, n) in
+                    enumerate(zip(cols, (ch.n_real, ch.n_int, ch.n_bool)))]
             for view, kind, i, j in blocks:
                 src = cols[kind][:rows, i:j]
                 view[:rows] = src != 0 if kind == 2 else src
-        return memoryview(self.buf)[:rows * self.step]
+        return memoryview(self.buf)[:rows * self.step], ns
 
     def full_index(self, ns: np.ndarray) -> tuple[bytearray, dict[int, int]]:
         """The MessageIndex records of a full chunk (``cap`` points, its records first in the

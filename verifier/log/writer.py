@@ -6,9 +6,10 @@ one channel per component (topic ``/plant``, ``/sensors``...), one message per c
 point holding the simulation time ``t`` [s] and every output and input of that component,
 with fixed-width field types so that every message of a channel has one byte layout
 (:mod:`verifier.log.protobuf`). A chunk of communication points is encoded at once: the
-master hands over its chunk arrays and the Message records are written into a kept buffer in
-their byte layout by a few strided NumPy assignments per channel (:meth:`LogWriter.
-write_chunk`, :mod:`verifier.log.records`), framed into lz4-compressed MCAP chunks by
+master hands over its chunk storage and the Message records are written into a kept buffer in
+their byte layout by one C call per chunk (:meth:`LogWriter.write_chunk`,
+:mod:`verifier.log.records_c`; :mod:`verifier.log.records` does the same with a few strided
+NumPy assignments per channel, the reference), framed into lz4-compressed MCAP chunks by
 :mod:`verifier.log.mcap_file`.
 Why: the earlier encoding, JSON text per message through the ``mcap`` writer's per-message
 framing, cost 40 us per 1 ms step of the closed loop - thirty times the FMUs themselves; this
@@ -61,10 +62,9 @@ from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
 
-import numpy as np
-
 from ..errors import ToolError
-from .protobuf import file_descriptor_set, payload_dtype, proto_names
+from .channel import Channel
+from .protobuf import file_descriptor_set, proto_names
 from .timezero import iso_date, time_zero
 
 # verifier.log.mcap_file (and lz4) is imported where a log is written: the master imports
@@ -149,61 +149,6 @@ LOG_LEVELS = {"info": 2, "terminated": 2, "warning": 3, "discard": 3, "fallen": 
               "error": 4, "fatal": 5}
 
 
-class Channel:
-    """One component's channel: the fixed byte layout of its Message records.
-
-    ``fields`` must be ordered Reals first, then Integers, then Booleans (the master's
-    buffers). :meth:`write` adds one message; the master uses :meth:`LogWriter.write_chunk`.
-    """
-
-    def __init__(self, writer: "LogWriter", channel_id: int, fields: list[Field]):
-        self._writer = writer
-        self.id = channel_id
-        self.fields = fields
-        order = {"Real": 0, "Integer": 1, "Boolean": 2}
-        if [order[f.type] for f in fields] != sorted(order[f.type] for f in fields):
-            raise ValueError("fields must be ordered Real, Integer, Boolean")
-        self.n_real = sum(f.type == "Real" for f in fields)
-        self.n_int = sum(f.type == "Integer" for f in fields)
-        self.n_bool = sum(f.type == "Boolean" for f in fields)
-        from .mcap_file import MESSAGE_HEADER
-        payload, template = payload_dtype([f.type for f in fields])
-        head = np.zeros(1, dtype=MESSAGE_HEADER)
-        head["op"], head["length"], head["channel"] = 0x05, 22 + payload.itemsize, channel_id
-        self.dtype = np.dtype({"names": ["head", "msg"], "formats": [MESSAGE_HEADER, payload],
-                               "offsets": [0, MESSAGE_HEADER.itemsize],
-                               "itemsize": MESSAGE_HEADER.itemsize + payload.itemsize})
-        self.template = head.tobytes() + template
-
-    def fill(self, rec, ks, t, ns, reals, ints, bools) -> None:
-        """Write the variable parts of records ``rec`` (a structured array of
-        :attr:`dtype`): points ``ks`` at times ``t`` (``ns``), value columns."""
-        h = rec["head"]
-        h["sequence"] = ks
-        h["log_time"] = ns          # stamps: time zero + t (LogWriter.stamp)
-        h["publish_time"] = ns
-        m = rec["msg"]
-        m["t"] = t
-        i = 0
-        for cols, n in ((reals, self.n_real), (ints, self.n_int)):
-            for j in range(n):
-                m[f"v{i}"] = cols[:, j]
-                i += 1
-        for j in range(self.n_bool):
-            m[f"v{i}"] = bools[:, j] != 0
-            i += 1
-
-    def write(self, t: float, reals, ints=(), bools=()) -> None:
-        """One message at time ``t`` [s] (a value sequence per type)."""
-        rec = np.frombuffer(bytearray(self.template), dtype=self.dtype)
-        ns = self._writer.stamp(t)
-        k = self._writer._next_sequence(self.id)
-        self.fill(rec, [k], [t], [ns], np.array([reals], dtype=np.float64).reshape(1, -1),
-                  np.array([ints], dtype=np.int32).reshape(1, -1),
-                  np.array([bools], dtype=np.int32).reshape(1, -1))
-        self._writer._add_pending(self.id, ns, rec.tobytes())
-
-
 def _forget_log():
     from .. import crash
     crash.set_log(None)
@@ -244,13 +189,21 @@ class LogWriter:
     ``compression``: ``"lz4"`` (the default: half the CPU of zstd level 1 for a file about
     17 % larger, :mod:`verifier.log.mcap_file`), ``"zstd"`` (level 1) or ``"none"``.
     ``zero``: the time zero [s since 1970 UTC, integer] the messages are stamped from
-    (default :func:`verifier.log.timezero.time_zero`).
+    (default :func:`verifier.log.timezero.time_zero`). ``fill``: how :meth:`write_chunk`
+    writes the records, ``"c"`` (:mod:`verifier.log.records_c`, compiled at first use) or
+    ``"numpy"`` (:mod:`verifier.log.records`, the reference); the bytes are the same.
     """
 
     def __init__(self, path: str | Path, *, chunk_size: int = 256 * 1024,
-                 compression: str = "lz4", zero: int | None = None):
+                 compression: str = "lz4", zero: int | None = None, fill: str = "c"):
         if compression not in ("lz4", "zstd", "none"):
             raise ValueError(f"unsupported compression {compression!r}")
+        if fill not in ("c", "numpy"):
+            raise ValueError(f"unsupported record fill {fill!r}")
+        if fill == "c":
+            from .records_c import load
+            load()   # built (once per machine) before the file is opened
+        self._fill = fill
         zero, rule = time_zero() if zero is None else (int(zero), "given")
         self.zero_ns = zero * 1_000_000_000
         self.path = Path(path)
@@ -326,7 +279,8 @@ class LogWriter:
     def write_chunk(self, t0: float, h: float, k0: int, rows: int, channels) -> None:
         """Messages of communication points ``k0 .. k0+rows-1`` (t_k = t0 + k h) of every
         channel, as one MCAP chunk: ``channels`` is a list of (Channel, reals, ints, bools)
-        with 2-D arrays whose rows are the points (Booleans as integers, nonzero = true).
+        with 2-D arrays whose rows are the points (Booleans as integers, nonzero = true), or
+        the master's chunk storage (flat ctypes arrays of rows: doubles, C ints, C ints).
         In the chunk the messages are ordered by point, then by channel in list order (an
         input next to the output it copies compresses to a back-reference)."""
         if rows <= 0:
@@ -334,14 +288,13 @@ class LogWriter:
         key = tuple(ch.id for ch, *_ in channels)
         recs = self._steps.get(key)
         if recs is None or recs.cap < rows:
-            from .records import ChunkRecords
-            recs = ChunkRecords([ch for ch, *_ in channels], max(rows, recs.cap if recs else 0))
+            if self._fill == "c":
+                from .records_c import CChunkRecords as Records
+            else:
+                from .records import ChunkRecords as Records
+            recs = Records([ch for ch, *_ in channels], max(rows, recs.cap if recs else 0))
             self._steps[key] = recs
-        ks = np.arange(k0, k0 + rows, dtype=np.int64)
-        t = t0 + ks.astype(np.float64) * h          # as the master's t0 + k * h
-        # time zero + round(t * 1e9), ties to even (as Python's round)
-        ns = np.rint(t * 1e9).astype(np.uint64) + np.uint64(self.zero_ns)
-        data = recs.fill(ks, t, ns, [cols for _, *cols in channels])
+        data, ns = recs.fill(k0, rows, t0, h, self.zero_ns, [cols for _, *cols in channels])
         if not self._pending and rows == recs.cap:
             # the usual case: the kept message index of a full chunk, its times replaced
             index, positions = recs.full_index(ns)
@@ -350,11 +303,12 @@ class LogWriter:
             return
         head = b"".join(r for _, _, r in self._pending)
         indexes = self._pending_indexes()
-        base = np.arange(rows, dtype=np.uint64) * np.uint64(recs.step) + np.uint64(len(head))
+        times = [int(x) for x in ns]
         for cid, off in zip(recs.ids, recs.offsets):
-            times, offs = indexes.get(cid, (np.zeros(0, np.uint64), np.zeros(0, np.uint64)))
-            indexes[cid] = (np.concatenate([times, ns]),
-                            np.concatenate([offs, base + np.uint64(off)]))
+            first = len(head) + off
+            old_times, old_offs = indexes.get(cid, ([], []))
+            indexes[cid] = (old_times + times,
+                            old_offs + list(range(first, first + rows * recs.step, recs.step)))
         self._pending, self._pending_bytes = [], 0
         self._file.chunk(head + bytes(data) if head else data, indexes)
 
@@ -406,8 +360,7 @@ class LogWriter:
             times.append(ns)
             offs.append(pos)
             pos += len(rec)
-        return {cid: (np.array(t, dtype=np.uint64), np.array(o, dtype=np.uint64))
-                for cid, (t, o) in by.items()}
+        return by
 
     def _write_pending(self) -> None:
         if self._pending:

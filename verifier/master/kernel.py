@@ -4,9 +4,8 @@ Why a shared library compiled at first use rather than a C extension built at in
 project already needs a C compiler for its FMUs and has one driver for it
 (:mod:`verifier.fmubuild.compiler`); the kernel uses no Python C API, so one binary serves every
 Python version, ``pip install -e`` needs no build step, and the library is cached like the
-FMUs, in ``~/.cache/balance-verifier/kernel-<key>/`` where ``<key>`` is the SHA-256 of the
-source, the compiler command and the flags (built into a temporary file and renamed into
-place, so concurrent processes never load a half-written library).
+FMUs, in ``~/.cache/balance-verifier/kernel-<key>/`` (:mod:`verifier.fmubuild.cached_library`:
+``<key>`` is the SHA-256 of the source, the compiler command and the flags).
 
 :class:`CKernel` runs the same calls as the Python reference loop
 (:func:`verifier.master.loop.run_steps`) on the same plan and writes the same chunk rows; the
@@ -20,13 +19,8 @@ the order of the component whose FMI call is in progress and the id of the funct
 from __future__ import annotations
 
 import ctypes
-import hashlib
-import os
-import shutil
-import tempfile
 from pathlib import Path
 
-from ..cachedir import cache_root
 from .loop import StepFailure
 
 SOURCE = Path(__file__).with_name("kernel.c")
@@ -65,41 +59,11 @@ WARN = ctypes.CFUNCTYPE(None, ctypes.c_longlong, ctypes.c_int, ctypes.c_int)
 _LIB: list = []
 
 
-def _key(compiler: list[str]) -> str:
-    h = hashlib.sha256(SOURCE.read_bytes())
-    h.update(b"\0" + " ".join([shutil.which(compiler[0]) or compiler[0], *compiler[1:]])
-             .encode())
-    from ..fmubuild.compiler import CFLAGS
-    h.update(b"\0" + " ".join(CFLAGS).encode())
-    return h.hexdigest()[:16]
-
-
 def library_path() -> Path:
     """The compiled kernel for this machine, built first if needed."""
-    from ..fmubuild.compiler import compile_shared_library, find_compiler, platform_folder
+    from ..fmubuild.cached_library import cached_library
 
-    compiler = [*find_compiler(), *EXTRA_FLAGS]
-    suffix = platform_folder()[1]
-    folder = cache_root() / f"kernel-{_key(compiler)}"
-    lib = folder / f"vkernel{suffix}"
-    if lib.is_file():
-        return lib
-    from ..errors import ToolError
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-        tmp = Path(tempfile.mkdtemp(prefix=".build-", dir=folder))
-    except OSError as exc:
-        raise ToolError(f"cannot create the kernel cache folder {folder}: {exc.strerror}") \
-            from None
-    try:
-        src = tmp / "src"
-        src.mkdir()
-        shutil.copyfile(SOURCE, src / SOURCE.name)
-        built, _ = compile_shared_library(src, [SOURCE.name], lib.name, compiler)
-        os.replace(built, lib)
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
-    return lib
+    return cached_library(SOURCE, "kernel", "vkernel", EXTRA_FLAGS)
 
 
 def load():

@@ -118,7 +118,8 @@ class LogObserver(Observer):
 
     def chunk(self, run, k0: int, rows: int) -> None:
         """Writes the chunk's ``rows`` points from index ``k0`` to the log."""
-        channels = [(self.channels[p.name], p.chunk) for p in run.plans]
+        # the ctypes chunk storage as it is: the compiled record fill reads it without NumPy
+        channels = [(self.channels[p.name], p.chunk_store) for p in run.plans]
         self.writer.write_chunk(run.t0, run.h, k0, rows,
                                 [(ch, chunk["Real"], chunk["Integer"], chunk["Boolean"])
                                  for ch, chunk in channels])

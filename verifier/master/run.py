@@ -157,7 +157,7 @@ def _prepare(scenario, scenario_given, ssp_path, tmp, insts, held, *, log, schem
             inst.load()
     kernel = _ready_kernel(kernel)
     recorder = Recorder() if record else None
-    attached = _observers(recorder, log, observers)
+    attached = _observers(recorder, log, observers, kernel)
     run = _Run(scenario, system, ssp_path, insts, plans, comp_order, cut, chosen.name, h,
                scenario.start, n, values, init_order, connections, attached, stop,
                profile, kernel=kernel, log_path=Path(log) if log is not None else None,
@@ -194,13 +194,16 @@ def _ready_kernel(kernel: str | None) -> str:
     return kernel
 
 
-def _observers(recorder, log, observers) -> list:
-    """The run's observers: the log writer first, then the recorder, then the caller's."""
+def _observers(recorder, log, observers, kernel: str) -> list:
+    """The run's observers: the log writer first, then the recorder, then the caller's. The
+    Python reference loop's log is filled by the reference (NumPy) record fill, the compiled
+    kernel's by the compiled one: the test comparing the two loops' logs compares both."""
     attached = ([recorder] if recorder else []) + list(observers or ())
     if log is not None:
         from ..log.writer import LogWriter   # a run without a log does not import it
 
-        attached.insert(0, LogObserver(LogWriter(log)))
+        fill = "numpy" if kernel == "python" else "c"
+        attached.insert(0, LogObserver(LogWriter(log, fill=fill)))
     return attached
 
 
