@@ -250,3 +250,26 @@ def test_storage_too_short_for_the_rows_is_refused(tmp_path, fill):
     with pytest.raises(ValueError):
         w.write_chunk(0.0, H, 0, 11, [(ch, short, none, none)])
     w.close()
+
+
+def test_both_fills_read_other_dtypes_alike(tmp_path):
+    """Arrays of other types than the master's: Booleans are true when nonzero in the values
+    given (2**32 and 0.5 too), Integers wrap to 32 bits, Reals convert - in both fills."""
+    bools = np.array([[1], [2 ** 32], [0], [3], [0], [2 ** 33 + 1]], dtype=np.int64)
+    halves = np.array([[0.5], [0.0], [-0.25], [0.0], [1e-300], [2.0]])
+    ints = np.array([[2 ** 31], [-1], [7], [2 ** 40 + 5], [0], [-2 ** 31 - 1]], dtype=np.int64)
+    fields = [Field("x", "Real"), Field("n", "Integer"), Field("b", "Boolean"),
+              Field("c", "Boolean")]
+    got = {}
+    for fill in FILLS:
+        w = LogWriter(tmp_path / f"{fill}.mcap", fill=fill)
+        ch = w.channel("odd", fields)
+        w.write_chunk(0.0, H, 0, 6, [(ch, ints, ints, np.hstack([bools, halves]))])
+        w.close({"status": "completed"})
+        got[fill] = _chunk_records(tmp_path / f"{fill}.mcap")
+        d = read_log(tmp_path / f"{fill}.mcap")
+        assert d["odd.b"].values.tolist() == [True, True, False, True, False, True]
+        assert d["odd.c"].values.tolist() == [True, False, True, False, True, True]
+        assert d["odd.n"].values.tolist() == [-2 ** 31, -1, 7, 5, 0, 2 ** 31 - 1]
+        assert d["odd.x"].values.tolist() == [float(v) for v in ints[:, 0]]
+    assert got["c"] == got["numpy"]

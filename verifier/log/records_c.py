@@ -71,7 +71,14 @@ def _source(obj, ncols: int, t: int, rows: int, what: str):
         return ctypes.addressof(obj), ncols * ctypes.sizeof(ct), obj
     import numpy as np
 
-    arr = np.ascontiguousarray(obj, dtype=_SOURCE_DTYPE[t])
+    # as the reference fill: Booleans judged nonzero on the values given, Integers wrapped
+    # to 32 bits, before the C reads them as C ints
+    arr = np.asarray(obj)
+    if t == 2:
+        arr = (arr != 0).astype(np.int32)
+    elif t == 1 and arr.dtype != np.int32:
+        arr = arr.astype(np.int32)
+    arr = np.ascontiguousarray(arr, dtype=_SOURCE_DTYPE[t])
     if arr.ndim != 2 or arr.shape[1] != ncols or arr.shape[0] < rows:
         raise ValueError(f"{what}: expected at least {rows} rows of {ncols} columns, got "
                          f"shape {arr.shape}")

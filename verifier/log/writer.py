@@ -190,8 +190,9 @@ class LogWriter:
     17 % larger, :mod:`verifier.log.mcap_file`), ``"zstd"`` (level 1) or ``"none"``.
     ``zero``: the time zero [s since 1970 UTC, integer] the messages are stamped from
     (default :func:`verifier.log.timezero.time_zero`). ``fill``: how :meth:`write_chunk`
-    writes the records, ``"c"`` (:mod:`verifier.log.records_c`, compiled at first use) or
-    ``"numpy"`` (:mod:`verifier.log.records`, the reference); the bytes are the same.
+    writes the records, ``"c"`` (:mod:`verifier.log.records_c`, compiled at first use with
+    the C compiler the FMUs need) or ``"numpy"`` (:mod:`verifier.log.records`, the
+    reference); the bytes are the same.
     """
 
     def __init__(self, path: str | Path, *, chunk_size: int = 256 * 1024,
