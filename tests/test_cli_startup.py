@@ -28,43 +28,43 @@ def _env(**extra) -> dict:
     return {**env, **extra}
 
 
+def _imports_of_a_run(tmp_path, args: list[str], heavy: list[str]) -> tuple[int, list[str]]:
+    """(exit status, the modules of ``heavy`` loaded) of ``verify simulate`` on a 0.2 s sine
+    run with ``args``, in a fresh interpreter."""
+    scen = tmp_path / "s.yaml"
+    scen.write_text("scenario:\n  duration: 0.2 s\n  step: 1 ms\n"
+                    "  setpoint: {kind: sine, amplitude: 0.5 m, period: 15 s}\n")
+    code = ("import sys, json\nfrom verifier.cli import main\n"
+            f"rc = main(['simulate', {str(scen)!r}, *{args!r}])\n"
+            f"print(json.dumps([rc, [m for m in {heavy!r} if m in sys.modules]]))\n")
+    rc, loaded = _python(code, tmp_path, _env())
+    return rc, loaded
+
+
 def test_a_run_imports_no_pint_design_or_plotting(tmp_path):
     """``verify simulate --no-log`` imports only what a run uses: not fmpy (the master reads
     the model description and loads the library itself), nor the SSP or log writer, nor
     difflib (wanted only for a misspelt name), nor NumPy (no observer reads the points: the
     chunk storage is ctypes)."""
-    scen = tmp_path / "s.yaml"
-    scen.write_text("scenario:\n  duration: 0.2 s\n  step: 1 ms\n"
-                    "  setpoint: {kind: sine, amplitude: 0.5 m, period: 15 s}\n")
     heavy = ["numpy", "pint", "scipy", "control", "matplotlib", "dask", "jinja2", "fmpy", "attr",
              "verifier.design", "verifier.requirements", "verifier.report",
              "verifier.fmubuild.builder", "verifier.system.ssp_write", "verifier.log.writer",
              "difflib"]
-    code = ("import sys, json\nfrom verifier.cli import main\n"
-            f"rc = main(['simulate', {str(scen)!r}, '--ssp', {str(default_ssp())!r}, "
-            "'--no-log'])\n"
-            f"print(json.dumps([rc, [m for m in {heavy!r} if m in sys.modules]]))\n")
-    rc, loaded = _python(code, tmp_path, _env())
-    assert rc == 0 and loaded == []
+    assert _imports_of_a_run(tmp_path, ["--ssp", str(default_ssp()), "--no-log"], heavy) \
+        == (0, [])
 
 
 def test_a_logged_run_imports_no_numpy(tmp_path):
     """``verify simulate --log`` with the compiled kernel: the records are filled by C from
     the kernel's ctypes chunk storage, so NumPy (and the rest of the heavy list) stays out;
     the log is complete."""
-    scen = tmp_path / "s.yaml"
-    scen.write_text("scenario:\n  duration: 0.2 s\n  step: 1 ms\n"
-                    "  setpoint: {kind: sine, amplitude: 0.5 m, period: 15 s}\n")
     heavy = ["numpy", "pint", "scipy", "fmpy", "mcap", "google.protobuf"]
-    code = ("import sys, json\nfrom verifier.cli import main\n"
-            f"rc = main(['simulate', {str(scen)!r}, '--ssp', {str(default_ssp())!r}, "
-            f"'--log', {str(tmp_path / 'r.mcap')!r}])\n"
-            f"print(json.dumps([rc, [m for m in {heavy!r} if m in sys.modules]]))\n")
-    rc, loaded = _python(code, tmp_path, _env())
-    assert rc == 0 and loaded == []
+    log_path = tmp_path / "r.mcap"
+    assert _imports_of_a_run(tmp_path, ["--ssp", str(default_ssp()), "--log", str(log_path)],
+                             heavy) == (0, [])
     from verifier.log import read_log
 
-    log = read_log(tmp_path / "r.mcap")
+    log = read_log(log_path)
     assert log.status == "completed" and len(log["plant.theta"]) == 201
 
 
@@ -73,16 +73,9 @@ def test_a_run_on_the_default_system_imports_neither_fmpy_nor_the_builder(tmp_pa
     FMI headers fmpy ships and the installed versions): that check imports neither fmpy, nor
     the FMU builder, nor ``importlib.metadata``, nor NumPy."""
     default_ssp()  # the cache is built (or already there): this run only checks it
-    scen = tmp_path / "s.yaml"
-    scen.write_text("scenario:\n  duration: 0.2 s\n  step: 1 ms\n"
-                    "  setpoint: {kind: sine, amplitude: 0.5 m, period: 15 s}\n")
     heavy = ["numpy", "fmpy", "attr", "verifier.fmubuild.builder", "importlib.metadata",
              "email"]
-    code = ("import sys, json\nfrom verifier.cli import main\n"
-            f"rc = main(['simulate', {str(scen)!r}, '--no-log'])\n"
-            f"print(json.dumps([rc, [m for m in {heavy!r} if m in sys.modules]]))\n")
-    rc, loaded = _python(code, tmp_path, _env())
-    assert rc == 0 and loaded == []
+    assert _imports_of_a_run(tmp_path, ["--no-log"], heavy) == (0, [])
 
 
 def _threads_after_numpy() -> str:

@@ -82,6 +82,33 @@ def message_indexes(indexes: dict) -> tuple[bytes, dict]:
     return b"".join(parts), offsets
 
 
+class KeptIndex:
+    """The MessageIndex records of a full chunk whose record offsets are the same every chunk
+    (``cap`` points of the channels ``ids`` whose records start at ``offsets`` inside a point's
+    ``step`` bytes): built once, only the log times written for each chunk. Native byte
+    order, so little-endian hosts only, as the compiled record fill (``records.c``)."""
+
+    def __init__(self, ids, offsets, cap: int, step: int):
+        body = 16 * cap
+        self.buf, self.positions, at = bytearray(), {}, []
+        for cid, base in sorted(zip(ids, offsets)):
+            self.positions[cid] = len(self.buf)
+            self.buf += INDEX_HEAD.pack(rec.MESSAGE_INDEX, 2 + 4 + body, cid, body)
+            pairs = array("Q", bytes(body))
+            pairs[1::2] = array("Q", range(base, base + cap * step, step))
+            at.append(len(self.buf))
+            self.buf += pairs.tobytes()
+        self._times = [memoryview(self.buf)[o:o + body].cast("Q")[0::2] for o in at]
+
+    def with_times(self, ns) -> tuple[bytearray, dict[int, int]]:
+        """The records with log times ``ns`` (a buffer of ``cap`` unsigned 64-bit integers),
+        and each channel's record position in them."""
+        times = memoryview(ns).cast("B").cast("Q")
+        for v in self._times:
+            v[:] = times
+        return self.buf, self.positions
+
+
 def compressor(compression: str, level: int | None = None):
     """``compress(data) -> bytes`` for the chunk ``compression`` (None for none)."""
     if compression == "lz4":

@@ -24,9 +24,8 @@ import ctypes
 
 import numpy as np
 
-from .mcap_file import INDEX_HEAD, MESSAGE_HEADER_SIZE
+from .mcap_file import MESSAGE_HEADER_SIZE, KeptIndex
 
-_OP_MESSAGE_INDEX = 0x07
 _HEAD = MESSAGE_HEADER_SIZE
 _DTYPES = (np.float64, np.int32, np.int32)   # the master's chunk storage: Booleans as C ints
 
@@ -121,21 +120,5 @@ class ChunkRecords:
         """The MessageIndex records of a full chunk (``cap`` points, its records first in the
         chunk) with log times ``ns``, and each channel's record position in them."""
         if self._index is None:
-            body = 16 * self.cap
-            parts, positions, views = bytearray(), {}, []
-            for cid, base in sorted(zip(self.ids, self.offsets)):
-                positions[cid] = len(parts)
-                parts += INDEX_HEAD.pack(_OP_MESSAGE_INDEX, 2 + 4 + body, cid, body)
-                pairs = np.empty((self.cap, 2), dtype="<u8")
-                pairs[:, 1] = np.arange(self.cap, dtype=np.uint64) * np.uint64(self.step) \
-                    + np.uint64(base)
-                views.append(len(parts))
-                parts += pairs.tobytes()
-            buf = bytearray(parts)
-            self._index = (buf, positions,
-                           [np.ndarray((self.cap,), "<u8", buffer=buf, offset=o, strides=(16,))
-                            for o in views])
-        buf, positions, views = self._index
-        for v in views:
-            v[:] = ns
-        return buf, positions
+            self._index = KeptIndex(self.ids, self.offsets, self.cap, self.step)
+        return self._index.with_times(np.ascontiguousarray(ns, dtype="<u8"))

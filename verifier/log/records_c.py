@@ -19,7 +19,7 @@ from __future__ import annotations
 import ctypes
 from pathlib import Path
 
-from .mcap_file import INDEX_HEAD, MESSAGE_HEADER_SIZE, MESSAGE_OFFSETS
+from .mcap_file import MESSAGE_HEADER_SIZE, MESSAGE_OFFSETS, KeptIndex
 from .protobuf import PROTO_TYPES
 
 SOURCE = Path(__file__).with_name("records.c")
@@ -31,7 +31,6 @@ _KIND = {"Real": VR_F64, "Integer": VR_I32, "Boolean": VR_BOOL}
 #: the master's chunk storage per type: ctypes element (Booleans as C ints, nonzero = true)
 _SOURCE_TYPE = (ctypes.c_double, ctypes.c_int, ctypes.c_int)
 _SOURCE_DTYPE = ("float64", "int32", "int32")
-_OP_MESSAGE_INDEX = 0x07
 _LIB: list = []
 
 
@@ -115,7 +114,7 @@ class CChunkRecords:
         self._base = (ctypes.c_void_p * (3 * len(channels)))()
         self._stride = (ctypes.c_longlong * (3 * len(channels)))()
         self.ns = (ctypes.c_uint64 * cap)()
-        self._ns_q = memoryview(self.ns).cast("B").cast("Q")
+        self._ns_q = memoryview(self.ns).cast("B").cast("Q")   # the log times as a buffer
         self._index = None
 
     def fill(self, k0: int, rows: int, t0: float, h: float, zero_ns: int, arrays):
@@ -139,20 +138,5 @@ class CChunkRecords:
         """The MessageIndex records of a full chunk (``cap`` points, its records first in the
         chunk) with log times ``ns``, and each channel's record position in them."""
         if self._index is None:
-            from array import array
-
-            body = 16 * self.cap
-            buf, positions, at = bytearray(), {}, []
-            for cid, base in sorted(zip(self.ids, self.offsets)):
-                positions[cid] = len(buf)
-                buf += INDEX_HEAD.pack(_OP_MESSAGE_INDEX, 2 + 4 + body, cid, body)
-                pairs = array("Q", bytes(body))
-                pairs[1::2] = array("Q", range(base, base + self.cap * self.step, self.step))
-                at.append(len(buf))
-                buf += pairs.tobytes()
-            self._index = (buf, positions,
-                           [memoryview(buf)[o:o + body].cast("Q")[0::2] for o in at])
-        buf, positions, views = self._index
-        for v in views:
-            v[:] = ns
-        return buf, positions
+            self._index = KeptIndex(self.ids, self.offsets, self.cap, self.step)
+        return self._index.with_times(ns)
