@@ -23,8 +23,9 @@ from .fmu import FMUInstance
 from .status import RunStatus
 
 _CT = {"Real": ctypes.c_double, "Integer": ctypes.c_int, "Boolean": ctypes.c_int}
-# NumPy dtypes by name: a run without observers of its points never imports NumPy (some
-# 50 ms of a 0.3 s ``verify simulate --no-log``), so the chunk storage below is ctypes
+# NumPy dtypes by name: with the compiled kernel, a run whose observers do not read its
+# points through NumPy never imports it (some 50 ms of a 0.3 s ``verify simulate``), so the
+# chunk storage below is ctypes (the Python reference loop copies rows through NumPy views)
 _NP = {"Real": "float64", "Integer": "int64", "Boolean": "bool"}
 _NP_SIZE = {"Real": 8, "Integer": 8, "Boolean": 1}
 _CHUNK_NP = {"Real": "float64", "Integer": "int32", "Boolean": "int32"}
