@@ -53,6 +53,12 @@ def test_a_missing_required_attribute_names_element_line_and_attribute(
         read_variables(fmu)
 
 
+def test_a_variable_without_a_value_reference_is_named():
+    message, line = _refusal('name="e" valueReference="3"', 'name="e"')
+    assert message == (f"variable 'e' (line {line}) has no valueReference attribute, which "
+                       "FMI 2.0 requires")
+
+
 @pytest.fixture(scope="module")
 def loop_ssp(tmp_path_factory):
     from test_master_toyfmu import toy_ssp
@@ -222,40 +228,48 @@ def test_a_duplicate_variable_name_is_refused_naming_both_lines():
                                f"the variable of line {first}")
 
 
-@pytest.mark.parametrize("old, new, element, key, value, what", [
+@pytest.mark.parametrize("old, new, where, key, value, what", [
     # ARABIC-INDIC DIGIT ONE: int() reads it as 1; xs:int has ASCII digits only
-    ('<BaseUnit m="1"/>', '<BaseUnit m="\u0661"/>', "BaseUnit", "m", "\u0661",
+    ('<BaseUnit m="1"/>', '<BaseUnit m="\u0661"/>', "<BaseUnit> ({}) of unit 'm'", "m", "\u0661",
      "an integer (xs:int)"),
-    ('<BaseUnit m="1" s="-1"/>', '<BaseUnit m="1" s="-1_0"/>', "BaseUnit", "s", "-1_0",
+    ('<BaseUnit m="1" s="-1"/>', '<BaseUnit m="1" s="-1_0"/>',
+     "<BaseUnit> ({}) of unit 'm/s'", "s", "-1_0",
      "an integer (xs:int)"),
-    ('<BaseUnit m="1" s="-2"/>', '<BaseUnit m="1" s="-2" factor="infinity"/>', "BaseUnit",
+    ('<BaseUnit m="1" s="-2"/>', '<BaseUnit m="1" s="-2" factor="infinity"/>',
+     "<BaseUnit> ({}) of unit 'm/s2'",
      "factor", "infinity", "a number (xs:double)"),
-    ('<BaseUnit m="1"/>', '<BaseUnit m="1" offset="1e1_0"/>', "BaseUnit", "offset", "1e1_0",
+    ('<BaseUnit m="1"/>', '<BaseUnit m="1" offset="1e1_0"/>',
+     "<BaseUnit> ({}) of unit 'm'", "offset", "1e1_0",
      "a number (xs:double)"),
     # an empty value is no number (only a missing one takes the default)
-    ('<BaseUnit m="1"/>', '<BaseUnit m=""/>', "BaseUnit", "m", "", "an integer (xs:int)"),
-    ('<BaseUnit m="1"/>', '<BaseUnit m="2147483648"/>', "BaseUnit", "m", "2147483648",
+    ('<BaseUnit m="1"/>', '<BaseUnit m=""/>',
+     "<BaseUnit> ({}) of unit 'm'", "m", "", "an integer (xs:int)"),
+    ('<BaseUnit m="1"/>', '<BaseUnit m="2147483648"/>',
+     "<BaseUnit> ({}) of unit 'm'", "m", "2147483648",
      "an integer (xs:int)"),
     # more digits than int() reads (4300): out of range, not an internal error
-    ('<BaseUnit m="1"/>', f'<BaseUnit m="{"9" * 5000}"/>', "BaseUnit", "m", "9" * 5000,
+    ('<BaseUnit m="1"/>', f'<BaseUnit m="{"9" * 5000}"/>',
+     "<BaseUnit> ({}) of unit 'm'", "m", "9" * 5000,
      "an integer (xs:int)"),
     # NO-BREAK SPACE: str.strip() removes it, XML's whitespace collapse does not
-    ('<BaseUnit m="1"/>', '<BaseUnit m="1\u00a0"/>', "BaseUnit", "m", "1\u00a0",
+    ('<BaseUnit m="1"/>', '<BaseUnit m="1\u00a0"/>', "<BaseUnit> ({}) of unit 'm'", "m", "1\u00a0",
      "an integer (xs:int)"),
-    ('valueReference="3"', 'valueReference="1_0"', "ScalarVariable", "valueReference", "1_0",
+    ('valueReference="3"', 'valueReference="1_0"', "variable 'e' ({})", "valueReference", "1_0",
      "an unsigned integer (xs:unsignedInt)"),
-    ('valueReference="3"', 'valueReference="-1"', "ScalarVariable", "valueReference", "-1",
+    ('valueReference="3"', 'valueReference="-1"', "variable 'e' ({})", "valueReference", "-1",
      "an unsigned integer (xs:unsignedInt)"),
     # xs:unsignedInt: 0 to 4294967295
-    ('<CoSimulation', '<CoSimulation maxOutputDerivativeOrder="4294967296"', "CoSimulation",
+    ('<CoSimulation', '<CoSimulation maxOutputDerivativeOrder="4294967296"', "<CoSimulation> ({})",
      "maxOutputDerivativeOrder", "4294967296", "an unsigned integer (xs:unsignedInt)"),
-    ('<CoSimulation', '<CoSimulation maxOutputDerivativeOrder="-1"', "CoSimulation",
+    ('<CoSimulation', '<CoSimulation maxOutputDerivativeOrder="-1"', "<CoSimulation> ({})",
      "maxOutputDerivativeOrder", "-1", "an unsigned integer (xs:unsignedInt)"),
 ])
-def test_a_units_or_capabilitys_bad_number_names_element_line_and_attribute(
-        old, new, element, key, value, what):
+def test_a_bad_number_names_its_variable_or_unit_line_and_attribute(
+        old, new, where, key, value, what):
+    # a line alone is hard to find in a generated description: the variable's or unit's
+    # name comes with it
     message, line = _refusal(old, new)
-    assert message == f"<{element}> (line {line}): {key}={value!r} is not {what}"
+    assert message == f"{where.format(f'line {line}')}: {key}={value!r} is not {what}"
 
 
 def _refusal(old: str, new: str) -> tuple[str, int]:

@@ -87,7 +87,7 @@ def _required(el, key: str) -> str:
     """The text of attribute ``key`` of element ``el``, which FMI 2.0 requires."""
     text = el.get(key)
     if text is None or not text.strip(_XML_BLANKS):
-        raise DescriptionError(f"<{el.tag}> (line {el.sourceline}) has no {key} attribute, "
+        raise DescriptionError(f"{_where(el)} has no {key} attribute, "
                                "which FMI 2.0 requires")
     return text
 
@@ -383,6 +383,18 @@ def _float(el, key: str, default: float) -> float:
     return float(_schema_number(el, key, _XS_DOUBLE, "a number (xs:double)", default))
 
 
+def _where(el) -> str:
+    """Where element ``el`` is, for an error: its line, and the name of the variable or
+    unit it belongs to when it has one (a line alone is hard to find in a generated
+    description of thousands of variables)."""
+    if el.tag == "ScalarVariable" and el.get("name") is not None:
+        return f"variable '{el.get('name')}' (line {el.sourceline})"
+    parent = el.getparent()
+    if el.tag == "BaseUnit" and parent is not None and parent.get("name") is not None:
+        return f"<BaseUnit> (line {el.sourceline}) of unit '{parent.get('name')}'"
+    return f"<{el.tag}> (line {el.sourceline})"
+
+
 def _schema_number(el, key: str, pattern, what: str, default, bounds=None):
     """The text of ``el``'s attribute ``key`` when it matches the schema type's ``pattern``
     (ASCII digits only: int() and float() also take other scripts' digits and ``1_0``),
@@ -392,8 +404,7 @@ def _schema_number(el, key: str, pattern, what: str, default, bounds=None):
         return default
     s = text.strip(_XML_BLANKS)
     if not pattern.fullmatch(s) or (bounds and not _is_int(s, bounds)):
-        raise DescriptionError(f"<{el.tag}> (line {el.sourceline}): {key}={text!r} is not "
-                               f"{what}")
+        raise DescriptionError(f"{_where(el)}: {key}={text!r} is not {what}")
     return s
 
 
@@ -413,6 +424,6 @@ def _flag(el, key: str) -> bool:
         return False
     s = text.strip(_XML_BLANKS)
     if s not in _XS_BOOLEAN:
-        raise DescriptionError(f"<{el.tag}> (line {el.sourceline}): {key}={text!r} is not a "
+        raise DescriptionError(f"{_where(el)}: {key}={text!r} is not a "
                                "boolean (true, false, 1 or 0)")
     return s in ("true", "1")
