@@ -81,19 +81,19 @@ def test_every_fmu_declares_bounds():
 def test_just_outside_is_refused_and_the_bound_accepted(name, var, typ, side, text, start):
     fmu = built_fmus()[0][name]
     outside, at = _outside_and_at(typ, side, text)
-    if typ == "Integer" and not INT32[0] <= outside <= INT32[1]:
-        pytest.skip("the bound is the end of fmi2Integer: nothing lies outside it")
-    inst = Instance(fmu, "outside")
-    try:
-        inst.slave.setupExperiment(startTime=0.0)
-        assert _set(inst, var, typ, outside) == FMI2_ERROR
-        message = inst.errors()[-1]
-        assert message.startswith(f"fmi2Set{typ}: '{var}' = ") and "out of range" in message
-        assert f"{var} must be " in message
-        # nothing was set: the error state still reads (for debugging) the start value
-        assert inst.get(var) == (float(start) if typ == "Real" else int(start))
-    finally:
-        inst.slave.freeInstance()
+    # a bound at the end of fmi2Integer has nothing outside it: only the bound is tried
+    if typ != "Integer" or INT32[0] <= outside <= INT32[1]:
+        inst = Instance(fmu, "outside")
+        try:
+            inst.slave.setupExperiment(startTime=0.0)
+            assert _set(inst, var, typ, outside) == FMI2_ERROR
+            message = inst.errors()[-1]
+            assert message.startswith(f"fmi2Set{typ}: '{var}' = ") and "out of range" in message
+            assert f"{var} must be " in message
+            # nothing was set: the error state still reads (for debugging) the start value
+            assert inst.get(var) == (float(start) if typ == "Real" else int(start))
+        finally:
+            inst.slave.freeInstance()
     inst = Instance(fmu, "at")
     try:
         inst.slave.setupExperiment(startTime=0.0)
