@@ -24,7 +24,8 @@ import ctypes
 
 import numpy as np
 
-from .mcap_file import MESSAGE_HEADER_SIZE, KeptIndex
+from .chunk_layout import ChunkLayout
+from .mcap_file import MESSAGE_HEADER_SIZE
 
 _HEAD = MESSAGE_HEADER_SIZE
 _DTYPES = (np.float64, np.int32, np.int32)   # the master's chunk storage: Booleans as C ints
@@ -54,22 +55,13 @@ def _runs(offsets: list[int]) -> list[tuple[int, int, int]]:
     return runs
 
 
-class ChunkRecords:
+class ChunkRecords(ChunkLayout):
     """The records of up to ``cap`` points of ``channels`` (:class:`verifier.log.channel.
     Channel`, whose fields are ordered Real, Integer, Boolean)."""
 
     def __init__(self, channels, cap: int):
-        self.cap = cap
-        self.ids = [ch.id for ch in channels]
-        self.offsets, off = [], 0
-        for ch in channels:
-            self.offsets.append(off)
-            off += ch.record_size
-        self.step = off
-        self._channels = channels
-        self.buf = bytearray(b"".join(ch.template for ch in channels) * cap)
+        super().__init__(channels, cap)
         self._views = [self._channel_views(ch, base) for ch, base in zip(channels, self.offsets)]
-        self._index = None
 
     def _view(self, offset: int, dtype: str, shape: tuple, strides: tuple) -> np.ndarray:
         return np.ndarray(shape, dtype=dtype, buffer=self.buf, offset=offset, strides=strides)
@@ -99,8 +91,7 @@ class ChunkRecords:
         with ``arrays``, per channel (reals, ints, bools) whose first ``rows`` rows are the
         points; returns the records' bytes (valid until the next call) and the points' log
         times."""
-        if not 0 < rows <= self.cap:
-            raise ValueError(f"{rows} points for a chunk of {self.cap}")
+        self._check_rows(rows)
         ks = np.arange(k0, k0 + rows, dtype=np.int64)
         t = t0 + ks.astype(np.float64) * h          # as the master's t0 + k * h
         # time zero + round(t * 1e9), ties to even (as Python's round)
@@ -115,10 +106,3 @@ class ChunkRecords:
                 src = cols[kind][:rows, i:j]
                 view[:rows] = src != 0 if kind == 2 else src
         return memoryview(self.buf)[:rows * self.step], ns
-
-    def full_index(self, ns: np.ndarray) -> tuple[bytearray, dict[int, int]]:
-        """The MessageIndex records of a full chunk (``cap`` points, its records first in the
-        chunk) with log times ``ns``, and each channel's record position in them."""
-        if self._index is None:
-            self._index = KeptIndex(self.ids, self.offsets, self.cap, self.step)
-        return self._index.with_times(np.ascontiguousarray(ns, dtype="<u8"))

@@ -19,8 +19,8 @@ from __future__ import annotations
 import ctypes
 from pathlib import Path
 
-from .mcap_file import MESSAGE_HEADER_SIZE, MESSAGE_OFFSETS, KeptIndex
-from .protobuf import PROTO_TYPES
+from .chunk_layout import ChunkLayout
+from .mcap_file import MESSAGE_HEADER_SIZE, MESSAGE_OFFSETS
 
 SOURCE = Path(__file__).with_name("records.c")
 #: no fused multiply-add: t0 + k h rounds twice, as NumPy's does
@@ -84,17 +84,15 @@ def _source(obj, ncols: int, t: int, rows: int, what: str):
     return arr.ctypes.data, arr.strides[0], arr
 
 
-class CChunkRecords:
+class CChunkRecords(ChunkLayout):
     """The records of up to ``cap`` points of ``channels`` (:class:`verifier.log.channel.
     Channel`, fields ordered Real, Integer, Boolean), filled by ``records.c``."""
 
     def __init__(self, channels, cap: int):
+        super().__init__(channels, cap)
         self._lib = load()
-        self.cap = cap
-        self.ids = [ch.id for ch in channels]
-        self.offsets, off, ops = [], 0, []
-        for c, ch in enumerate(channels):
-            self.offsets.append(off)
+        ops = []
+        for c, (ch, off) in enumerate(zip(channels, self.offsets)):
             ops.append(Op(off + MESSAGE_OFFSETS["sequence"], VR_SEQ, 0, 0))
             # log_time and publish_time are adjacent: one op writes both
             ops.append(Op(off + MESSAGE_OFFSETS["log_time"], VR_STAMP, 0, 0))
@@ -105,25 +103,19 @@ class CChunkRecords:
                 t = ("Real", "Integer", "Boolean").index(f.type)
                 ops.append(Op(payload + at, _KIND[f.type], 3 * c + t, col[t]))
                 col[t] += ctypes.sizeof(_SOURCE_TYPE[t])
-            off += ch.record_size
-        self.step = off
-        self._channels = channels
         self._ops = (Op * len(ops))(*ops)
-        self.buf = bytearray(b"".join(ch.template for ch in channels) * cap)
         self._buf_c = (ctypes.c_char * len(self.buf)).from_buffer(self.buf)
         self._base = (ctypes.c_void_p * (3 * len(channels)))()
         self._stride = (ctypes.c_longlong * (3 * len(channels)))()
         self.ns = (ctypes.c_uint64 * cap)()
         self._ns_q = memoryview(self.ns).cast("B").cast("Q")   # the log times as a buffer
-        self._index = None
 
     def fill(self, k0: int, rows: int, t0: float, h: float, zero_ns: int, arrays):
         """Write points ``k0 .. k0+rows-1`` (t = t0 + k h, stamped ``zero_ns`` + round(t 1e9))
         with ``arrays``, per channel (reals, ints, bools) whose first ``rows`` rows are the
         points; returns the records' bytes and the points' log times (both valid until the
         next call)."""
-        if not 0 < rows <= self.cap:
-            raise ValueError(f"{rows} points for a chunk of {self.cap}")
+        self._check_rows(rows)
         keep = []
         for c, (ch, cols) in enumerate(zip(self._channels, arrays)):
             for t, (obj, n) in enumerate(zip(cols, (ch.n_real, ch.n_int, ch.n_bool))):
@@ -133,10 +125,3 @@ class CChunkRecords:
         self._lib.vr_fill(self._buf_c, self.step, self._ops, len(self._ops), self._base,
                           self._stride, k0, rows, t0, h, zero_ns, self.ns)
         return memoryview(self.buf)[:rows * self.step], self._ns_q[:rows]
-
-    def full_index(self, ns) -> tuple[bytearray, dict[int, int]]:
-        """The MessageIndex records of a full chunk (``cap`` points, its records first in the
-        chunk) with log times ``ns``, and each channel's record position in them."""
-        if self._index is None:
-            self._index = KeptIndex(self.ids, self.offsets, self.cap, self.step)
-        return self._index.with_times(ns)

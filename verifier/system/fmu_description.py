@@ -263,7 +263,7 @@ def _units(root) -> dict[str, UnitDefinition]:
         offset = _float(b, "offset", 0.0) if b is not None else 0.0
         if factor == 0 or not math.isfinite(factor) or not math.isfinite(offset):
             # schema-valid (INF, NaN, 0) but no unit: the master divides by the factor
-            raise DescriptionError(f"<BaseUnit> (line {b.sourceline}) of unit '{name}': factor="
+            raise DescriptionError(f"{_where(b)}: factor="
                                    f"{b.get('factor')!r}, offset={b.get('offset')!r} is no "
                                    "conversion (a finite, non-zero factor and a finite offset)")
         out[name] = UnitDefinition(
@@ -320,17 +320,15 @@ def _record(sv, types: dict, units: dict) -> VariableRecord:
     start = own.get("start")
     if start is not None:
         _check_start(start, t, name, sv)
-    relative = attr("relativeQuantity")[0] if real else None
-    if relative is not None and relative.strip(_XML_BLANKS) not in _XS_BOOLEAN:
-        raise DescriptionError(f"variable '{name}' (line {sv.sourceline}): relativeQuantity="
-                               f"{relative!r} is not a boolean (true, false, 1 or 0)")
+    rq = attr("relativeQuantity")[0] if real else None
+    relative = rq is not None and _boolean(rq, "relativeQuantity", sv)
     return VariableRecord(
         name, vr, t, causality, variability, initial, unit,
         attr("displayUnit")[0] if real else None, lo, hi,
         number("nominal") if real else None,
         start, a.get("description"), declared,
         units.get(unit) if unit else None,
-        relative is not None and relative.strip(_XML_BLANKS) in ("true", "1"))
+        relative)
 
 
 def _unknown(u, variables: list) -> Unknown:
@@ -364,9 +362,7 @@ def _number(text: str, kind: str, key: str, name, el) -> float:
 def _check_start(text: str, kind: str, name: str, sv) -> None:
     """Refuses a ``start`` value that is not of its variable's schema type."""
     if kind == "Boolean":
-        if text.strip(_XML_BLANKS) not in _XS_BOOLEAN:
-            raise DescriptionError(f"variable '{name}' (line {sv.sourceline}): start="
-                                   f"{text!r} is not a boolean (true, false, 1 or 0)")
+        _boolean(text, "start", sv)
     elif kind != "String":
         _number(text, kind, "start", name, sv)
 
@@ -420,10 +416,13 @@ def _is_int(s: str, bounds: tuple[int, int]) -> bool:
 def _flag(el, key: str) -> bool:
     """Boolean attribute ``key`` of ``el`` (xs:boolean; false when absent)."""
     text = el.get(key)
-    if text is None:
-        return False
+    return False if text is None else _boolean(text, key, el)
+
+
+def _boolean(text: str, key: str, el) -> bool:
+    """``text``, attribute ``key`` of (or for) element ``el``, as an ``xs:boolean``."""
     s = text.strip(_XML_BLANKS)
     if s not in _XS_BOOLEAN:
-        raise DescriptionError(f"{_where(el)}: {key}={text!r} is not a "
-                               "boolean (true, false, 1 or 0)")
+        raise DescriptionError(f"{_where(el)}: {key}={text!r} is not a boolean (true, false, "
+                               "1 or 0)")
     return s in ("true", "1")
